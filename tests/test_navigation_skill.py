@@ -218,31 +218,34 @@ CORRIDOR = """
 name: corridor
 map:
   resolution: 0.05
-  rooms: [[0.0, 0.0, 10.0, 2.4]]
+  rooms: [[0.0, 0.0, 10.0, {width}]]
 robot:
-  start: [1.0, 1.2, 0.0]
+  start: [1.0, {middle}, 0.0]
 """
 
 
-def corridor(overrides: dict | None = None) -> tuple[Runtime, World, NavigationSkill]:
-    runtime, world = make_sim_runtime(World.from_scenario(parse_scenario(CORRIDOR)))
+def corridor(overrides: dict | None = None, width: float = 1.2,
+             mood: str = "negative") -> tuple[Runtime, World, NavigationSkill]:
+    runtime, world = make_sim_runtime(World.from_scenario(parse_scenario(
+        CORRIDOR.format(width=width, middle=width / 2))))
     nav = NavigationSkill(occupancy_map=world.occupancy_map,
                           config={"social_mode": "mood", **(overrides or {})})
     runtime.add(nav)
     runtime.activate("navigation")
-    # A negative person whose 1.6 m personal zone spans the whole corridor.
-    nav.graph.add_node("blocker", "person", mood="negative", velocity=[0.0, 0.0])
-    nav.graph.set_transform("map", "blocker", Transform.from_2d(5.0, 1.2, 0.0))
+    # A person in the middle of the corridor: in a 1.2 m corridor their body leaves no room
+    # to pass; in a 2.4 m one their personal zone spans it but the robot fits by them.
+    nav.graph.add_node("blocker", "person", mood=mood, velocity=[0.0, 0.0])
+    nav.graph.set_transform("map", "blocker", Transform.from_2d(5.0, width / 2, 0.0))
     return runtime, world, nav
 
 
-def test_when_only_a_person_blocks_the_way_the_robot_waits_then_goes() -> None:
+def test_when_only_a_persons_body_blocks_the_way_the_robot_waits_then_goes() -> None:
     runtime, world, nav = corridor()
-    nav.set_goal(9.0, 1.2)
+    nav.set_goal(9.0, 0.6)
     runtime.run(duration=5.0)
     assert nav.status is NavigationStatus.ACTIVE and nav.waiting_for_people
     assert nav.recoveries.attempts == 0 and nav.velocity == (0.0, 0.0)
-    assert world.robot.x < 5.0 - 1.6
+    assert world.robot.x < 5.0 - 0.52
     nav.graph.remove_node("blocker")  # the person walks away
     drive(runtime, world, nav, 60.0)
     assert nav.status is NavigationStatus.SUCCEEDED, nav.failure_reason
@@ -251,12 +254,24 @@ def test_when_only_a_person_blocks_the_way_the_robot_waits_then_goes() -> None:
 
 def test_a_person_who_never_moves_fails_the_goal_after_the_wait_and_recoveries() -> None:
     runtime, world, nav = corridor({"behavior_server": {"people_wait_time": 3.0}})
-    nav.set_goal(9.0, 1.2)
+    nav.set_goal(9.0, 0.6)
     drive(runtime, world, nav, 120.0)
     assert nav.status is NavigationStatus.FAILED
     assert "people blocked the way for 3 s" in nav.failure_reason
-    assert min(math.hypot(x - 5.0, y - 1.2) for x, y, _ in
-               [(world.robot.x, world.robot.y, 0)]) >= 1.6 - 0.05
+    assert math.hypot(world.robot.x - 5.0, world.robot.y - 0.6) >= 0.52 - 0.05
+
+
+def test_a_zone_spanning_the_corridor_is_crossed_slowly_and_reported() -> None:
+    runtime, world, nav = corridor(width=2.4)
+    nav.set_goal(9.0, 1.2)
+    trace = drive(runtime, world, nav, 90.0)
+    assert nav.status is NavigationStatus.SUCCEEDED, nav.failure_reason
+    assert world.collisions == 0
+    record = nav.intrusions["blocker"]
+    assert record.radius == 1.6 and 0.52 < record.closest < 1.6 and record.seconds > 0
+    assert "crossed the personal zone of blocker" in nav.result_reason
+    inside = [v for x, y, v in trace if math.hypot(x - 5.0, y - 1.2) < 1.5]
+    assert inside and max(inside) <= 0.15 + 1e-6
 
 
 def test_walls_alone_do_not_count_as_people_blocking() -> None:
@@ -274,3 +289,37 @@ def test_goals_in_a_row_each_succeed() -> None:
         assert nav.status is NavigationStatus.SUCCEEDED, (x, y, nav.failure_reason)
         runtime.run(duration=1.5)  # idle ticks between goals, costmaps still updating
         assert nav.active
+
+
+@pytest.mark.parametrize("mode", ["mood", "default"])
+def test_a_goal_exactly_on_a_person_is_an_approach_that_succeeds_with_the_reason(mode) -> None:
+    runtime, world, nav = sim(people="[{id: p1, position: [6.0, 3.0, 3.14], mood: negative}]",
+                              mode=mode)
+    nav.set_goal(6.0, 3.0)
+    drive(runtime, world, nav, 60.0)
+    assert nav.status is NavigationStatus.SUCCEEDED, nav.failure_reason
+    p = world.people[0]  # the simulated person steps back a little
+    d = math.hypot(world.robot.x - p.x, world.robot.y - p.y)
+    if mode == "mood":
+        assert nav.result_reason == "stopped at the personal-zone edge of p1, 1.6 m"
+        assert 1.6 <= d <= 1.6 + 0.3
+    else:  # the ROS default knows only the body
+        assert nav.result_reason.startswith("stopped next to p1") and "on them" in nav.result_reason
+        assert 0.52 <= d <= 0.9
+    heading = math.atan2(3.0 - world.robot.y, 6.0 - world.robot.x)
+    assert abs(math.remainder(heading - world.robot.yaw, math.tau)) <= 0.3  # facing them
+    assert world.collisions == 0
+
+
+def test_approach_person_stops_at_the_edge_of_their_moods_zone() -> None:
+    runtime, world, nav = sim(people="[{id: p1, position: [6.0, 4.5, 3.14], mood: neutral}]",
+                              mode="default")
+    runtime.run(duration=0.2)  # the people component writes p1 into the graph
+    nav.approach_person("p1")
+    drive(runtime, world, nav, 60.0)
+    assert nav.status is NavigationStatus.SUCCEEDED, nav.failure_reason
+    assert nav.result_reason == "stopped at the personal-zone edge of p1, 0.9 m"
+    p = world.people[0]  # the simulated person steps back a little
+    assert 0.9 <= math.hypot(world.robot.x - p.x, world.robot.y - p.y) <= 0.9 + 0.3
+    with pytest.raises(ConfigError, match="no person 'p2'"):
+        nav.approach_person("p2")

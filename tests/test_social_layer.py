@@ -38,46 +38,77 @@ def distances(costmap: LayeredCostmap, x: float, y: float) -> np.ndarray:
     return np.hypot(xs[None, :] - x, ys[:, None] - y)
 
 
+def documented_cost(d: np.ndarray, r: float) -> np.ndarray:
+    """docs/social_layer.md: 252 exp(-d^2 / (2 sigma^2)), sigma = r / sqrt(2 ln(252 / 50)),
+    written down to 33, the body (0.25 m) LETHAL and the robot's inscribed radius round it
+    INSCRIBED."""
+    sigma = r / math.sqrt(2.0 * math.log(252.0 / 50.0))
+    cost = 252.0 * np.exp(-d ** 2 / (2.0 * sigma ** 2))
+    cost = np.where(cost < 33.0, 0.0, cost)
+    return cost
+
+
 @pytest.mark.parametrize("mood, personal", [("positive", 0.6), ("neutral", 0.9),
                                             ("negative", 1.6)])
 @pytest.mark.parametrize("x, y", [(0.0, 0.0), (0.31, -0.17)])
-def test_written_zones_match_each_moods_radii_within_one_cell(mood, personal, x, y) -> None:
+def test_written_cost_is_the_documented_gaussian_and_the_radius_is_where_it_is_50(
+        mood, personal, x, y) -> None:
     layer = SocialLayer()
     costmap = costmap_with(layer)
     layer.set_people([Person("p", x, y, mood=mood)])
     costmap.update(0, 0)
-    grid = costmap.master.grid
-    d = distances(costmap, x, y)
-    r_intimate, r_personal, r_social = layer.zone_radii(mood)
-    assert r_personal == personal
-    for radius, level in ((r_intimate, LETHAL_OBSTACLE), (r_personal, INSCRIBED_INFLATED_OBSTACLE),
-                          (r_social, layer.cutoff)):
-        inside = grid >= level
-        # Every cell within the radius (less one cell) is at the zone's level; none beyond it
-        # (plus one cell) is.
-        assert inside[d <= radius - RES].all(), (mood, radius)
-        assert not inside[d > radius + RES].any(), (mood, radius)
+    grid = costmap.master.grid.astype(int)
+    assert layer.radius(mood) == personal
+    # Distances from the centre of the person's cell: kernels are stamped centred on it.
+    cx = (math.floor(x / RES) + 0.5) * RES
+    cy = (math.floor(y / RES) + 0.5) * RES
+    d = distances(costmap, cx, cy)
+    soft = d > 0.25 + costmap.inscribed_radius + 1e-9  # outside the body and its footprint
+    expected = documented_cost(d, personal)
+    assert np.abs(grid[soft] - expected[soft]).max() <= 1, mood
+    # The radius: every cell nearer than r (less one cell) costs more than 50, none farther
+    # (plus one cell) does.
+    assert (grid[d <= personal - RES] > 50).all()
+    assert not (grid[d > personal + RES] > 50).any()
+    # No walls: nothing >= INSCRIBED outside the body's footprint.
+    assert grid[soft].max() < INSCRIBED_INFLATED_OBSTACLE
+    assert (grid[d <= 0.25 - RES] == LETHAL_OBSTACLE).all()
+    # The zone is written out to 1.12 r (cost 33) and no farther.
+    edge = layer.edge(mood)
+    assert edge == pytest.approx(1.1211 * personal, rel=1e-3)
+    assert (grid[d <= edge - RES] >= 33).all() and not grid[d > edge + RES].any()
 
 
-def test_outside_the_personal_zone_the_cost_decays_to_the_cutoff() -> None:
+def test_the_covariance_follows_the_mood() -> None:
     layer = SocialLayer()
-    _, r_p, r_s = layer.zone_radii("negative")
-    d = np.linspace(r_p + 0.01, r_s, 50)
-    cost = layer.cost_at_distance(d, "negative").astype(int)
-    assert layer.amplitude - 5 <= cost[0] <= layer.amplitude
-    assert (np.diff(cost) <= 0).all()
-    assert cost[-1] == layer.cutoff
-    assert layer.cost_at_distance(r_s + 0.05, "negative") == 0
-    # The Gaussian's spread follows the mood.
     assert layer.sigma("positive") < layer.sigma("neutral") < layer.sigma("negative")
     assert layer.sigma("negative") / layer.sigma("positive") == pytest.approx(1.6 / 0.6)
+    d = np.linspace(0.3, 1.8, 100)
+    cost = layer.cost_at_distance(d, "negative").astype(int)
+    assert (np.diff(cost) <= 0).all()
+
+
+def test_a_walking_persons_zone_stretches_ahead_on_top_of_the_mood() -> None:
+    layer = SocialLayer()
+    costmap = costmap_with(layer, size=300)
+    layer.set_people([Person("w", 0.0, 0.0, vx=0.5, mood="neutral")])
+    costmap.update(0, 0)
+    m = costmap.master
+    still_edge = layer.edge("neutral")
+    ahead = still_edge * math.sqrt(1 + 5 * 0.5)
+    assert m.cost_at(ahead - 0.1, 0.0) >= 33 and m.cost_at(ahead + 0.1, 0.0) == 0
+    assert m.cost_at(-still_edge - 0.1, 0.0) == 0  # behind: the mood's Gaussian
+    assert m.cost_at(0.0, still_edge + 0.1) == 0  # beside: the mood's Gaussian
+    # Written cost matches cost_at (the kernel is binned by 0.05 m/s and 5 degrees).
+    assert abs(int(m.cost_at(1.5 + RES / 2, RES / 2))
+               - int(layer.cost_at(1.5, 0.0, "neutral", 0.5, 0.0))) <= 1
 
 
 def test_the_mood_table_amplitude_and_cutoff_are_parameters() -> None:
     layer = SocialLayer(personal_zone_radius={"positive": 0.5, "neutral": 1.0, "negative": 2.0},
-                        amplitude=200, cutoff=20, social_ratio=1.5)
-    assert layer.zone_radii("neutral") == (0.5, 1.0, 1.5)
-    assert layer.cost_at_distance(1.5, "neutral") == 20
+                        amplitude=200, radius_cost=40, cutoff=20)
+    assert layer.radius("neutral") == 1.0
+    assert layer.cost_at_distance(1.0, "neutral") == 40
     with pytest.raises(ConfigError, match="negative"):
         SocialLayer(personal_zone_radius={"positive": 0.6, "neutral": 0.9})
     with pytest.raises(ConfigError, match="unknown mood 'angry'"):
@@ -85,11 +116,13 @@ def test_the_mood_table_amplitude_and_cutoff_are_parameters() -> None:
                                           "angry": 2.0})
     with pytest.raises(ConfigError, match="cutoff"):
         SocialLayer(cutoff=0)
+    with pytest.raises(ConfigError, match="amplitude"):
+        SocialLayer(amplitude=253)
 
 
 def test_an_unknown_mood_counts_as_neutral() -> None:
     layer = SocialLayer()
-    assert layer.zone_radii("bored") == layer.zone_radii("neutral")
+    assert layer.radius("bored") == layer.radius("neutral")
 
 
 def test_zones_of_people_who_left_are_cleared_and_others_redrawn() -> None:
@@ -104,8 +137,8 @@ def test_zones_of_people_who_left_are_cleared_and_others_redrawn() -> None:
     assert grid.cost_at(-2.0, 0.0) == 0
     assert grid.cost_at(-2.0, 1.0) == 0
     assert grid.cost_at(2.5, 0.0) == LETHAL_OBSTACLE
-    # 1.2 m from b's old place (inside its 1.35 m social zone), 1.7 m from the new one.
-    assert grid.cost_at(0.8, 0.0) == 0
+    # 0.9 m from b's old place (inside its 1.01 m zone), 1.7 m from the new one.
+    assert grid.cost_at(1.1, 0.0) == 0
     layer.set_people([])
     costmap.update(0, 0)
     assert int(costmap.master.grid.max()) == 0
@@ -129,8 +162,8 @@ def test_the_social_layer_works_in_the_local_and_the_global_costmap() -> None:
         social = costmap.layer("social_layer")
         social.set_people([Person("p", 1.0, 1.0, mood="negative")])
         costmap.update(0.0, 0.0)
-        assert costmap.master.cost_at(1.0, 1.0 + 1.55) >= INSCRIBED_INFLATED_OBSTACLE, name
-        assert costmap.master.cost_at(1.0, 1.0 + 3.3) == 0, name
+        assert 50 < costmap.master.cost_at(1.0, 1.0 + 1.55) < INSCRIBED_INFLATED_OBSTACLE, name
+        assert costmap.master.cost_at(1.0, 1.0 + 1.9) == 0, name
         social.set_people([])
         costmap.update(0.0, 0.0)
         assert costmap.master.cost_at(1.0, 1.0) == 0, name

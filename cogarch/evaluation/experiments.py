@@ -224,6 +224,7 @@ def run_once(task: RunTask) -> RunOutcome:
     limit = task.time_limit if task.time_limit is not None else (scenario.duration or 300.0)
     deadline = runtime.clock.now() + limit
     reached, reason = True, ""
+    notes: list[str] = []
     for goal in scenario.goals:
         # Waypoints are passed through, not turned to: every method pays the same, and the
         # paper's tau is the time to cover the route.
@@ -236,6 +237,10 @@ def run_once(task: RunTask) -> RunOutcome:
         if navigation.status is not NavigationStatus.SUCCEEDED:
             reached, reason = False, f"{goal.name}: time limit {limit:g} s"
             break
+        if getattr(navigation, "result_reason", ""):  # an approach, a zone crossed
+            notes.append(f"{goal.name}: {navigation.result_reason}")
+    if reached:
+        reason = "; ".join(notes)
     robot = world.robot_trajectory()
     people, moods = {}, {}
     for person in world.people:
@@ -314,7 +319,8 @@ def run_tasks(tasks: Sequence[RunTask], jobs: int = 1,
 def print_progress(done: int, total: int, outcome: RunOutcome) -> None:
     """One line per finished run on stderr."""
     task, m = outcome.task, outcome.metrics
-    status = "ok" if outcome.reached else f"FAILED ({outcome.reason})"
+    status = (f"ok ({outcome.reason})" if outcome.reason else "ok") if outcome.reached \
+        else f"FAILED ({outcome.reason})"
     measured = f"Psi {m['psi']:5.2f} %  d_t {m['d_t']:5.2f} m  " if m else ""
     print(f"[{done:>{len(str(total))}}/{total}] {task.experiment} {task.method:<8} seed "
           f"{task.seed:<2} {outcome.sim_time:6.1f} s sim in {outcome.wall_time:5.1f} s wall "

@@ -87,12 +87,12 @@ def _run(args: argparse.Namespace) -> int:
     extent = (master.origin_x, master.origin_x + master.size_m[0],
               master.origin_y, master.origin_y + master.size_m[1])
     image = axes.imshow(shown, origin="lower", extent=extent, cmap="viridis", vmin=0, vmax=254)
-    figure.colorbar(image, ax=axes, label="cost (253 inscribed / personal zone, 254 lethal)")
+    figure.colorbar(image, ax=axes, label="cost (253 inscribed, 254 lethal)")
     for person in people:
         axes.plot(person.x, person.y, "r.", ms=6)
         if mode == "mood":
             radius = next(layer for layer in costmap.layers
-                          if isinstance(layer, SocialLayer)).zone_radii(person.mood)[1]
+                          if isinstance(layer, SocialLayer)).radius(person.mood)
             axes.add_patch(plt.Circle((person.x, person.y), radius, fill=False, color="r",
                                       ls="--", lw=0.8))
     if path is not None:

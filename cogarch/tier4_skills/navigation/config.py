@@ -52,7 +52,8 @@ _SCHEMA: dict[str, dict[str, Any]] = {
                        "corridor_margin": int},
     "controller_server": {"controller_frequency": _NUMBER, "xy_goal_tolerance": _NUMBER,
                           "yaw_goal_tolerance": _NUMBER, "required_movement_radius": _NUMBER,
-                          "movement_time_allowance": _NUMBER, "FollowPath": dict},
+                          "movement_time_allowance": _NUMBER, "zone_max_vel_x": _NUMBER,
+                          "approach_margin": _NUMBER, "FollowPath": dict},
     "behavior_server": {"max_recovery_attempts": int, "recoveries": list, "spin": dict,
                         "backup": dict, "people_wait_time": _NUMBER},
 }

@@ -12,13 +12,13 @@ global_costmap:
   plugins: [static_layer, obstacle_layer, inflation_layer, social_layer, proxemic_layer]
   static_layer: {plugin: StaticLayer}
   obstacle_layer: {plugin: ObstacleLayer, obstacle_max_range: 2.5, raytrace_max_range: 3.0}
-  social_layer:
+  social_layer:               # the paper's zones: one Gaussian per person, covariance by mood
     plugin: SocialLayer
-    amplitude: 100
-    cutoff: 10
-    intimate_ratio: 0.5
-    social_ratio: 1.5
-    keep_out_personal_zone: true
+    amplitude: 252            # cost at the person (a zone is a cost, never a wall)
+    radius_cost: 50           # cost at the personal-zone radius (this sets each mood's covariance)
+    cutoff: 33                # written out to this cost, at 1.12 r: the edge the planners ride
+    body_radius: 0.25         # m, the person's body (LETHAL)
+    factor: 5                 # front stretch per m/s of a walker (Lu & Smart's)
     personal_zone_radius: {positive: 0.6, neutral: 0.9, negative: 1.6}
   proxemic_layer: {plugin: ProxemicLayer, amplitude: 77, covariance: 0.25, cutoff: 10, factor: 5}
   inflation_layer: {plugin: InflationLayer, inflation_radius: 0.55, cost_scaling_factor: 3.0}
@@ -33,13 +33,13 @@ local_costmap:
   plugins: [static_layer, obstacle_layer, inflation_layer, social_layer, proxemic_layer]
   static_layer: {plugin: StaticLayer}
   obstacle_layer: {plugin: ObstacleLayer, obstacle_max_range: 2.5, raytrace_max_range: 3.0}
-  social_layer:
+  social_layer:               # the paper's zones: one Gaussian per person, covariance by mood
     plugin: SocialLayer
-    amplitude: 100
-    cutoff: 10
-    intimate_ratio: 0.5
-    social_ratio: 1.5
-    keep_out_personal_zone: true
+    amplitude: 252            # cost at the person (a zone is a cost, never a wall)
+    radius_cost: 50           # cost at the personal-zone radius (this sets each mood's covariance)
+    cutoff: 33                # written out to this cost, at 1.12 r: the edge the planners ride
+    body_radius: 0.25         # m, the person's body (LETHAL)
+    factor: 5                 # front stretch per m/s of a walker (Lu & Smart's)
     personal_zone_radius: {positive: 0.6, neutral: 0.9, negative: 1.6}
   proxemic_layer: {plugin: ProxemicLayer, amplitude: 77, covariance: 0.25, cutoff: 10, factor: 5}
   inflation_layer: {plugin: InflationLayer, inflation_radius: 0.55, cost_scaling_factor: 3.0}
@@ -63,6 +63,8 @@ controller_server:
   yaw_goal_tolerance: 0.25          # rad
   required_movement_radius: 0.1     # m the robot must move within movement_time_allowance
   movement_time_allowance: 8.0      # s, or it counts as stuck
+  zone_max_vel_x: 0.15              # m/s while inside a standing person's personal zone (mood)
+  approach_margin: 0.05             # m outside a person's zone where an approach stops
   FollowPath:
     max_vel_x: 0.3                  # m/s, the paper's experiments
     min_vel_x: 0.0

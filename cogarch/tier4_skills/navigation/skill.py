@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import enum
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -25,11 +26,55 @@ from cogarch.tier4_skills.navigation.costmap import (
 from cogarch.tier4_skills.navigation.global_planner import PlanResult
 from cogarch.tier4_skills.navigation.obstacle_layer import ObstacleLayer
 from cogarch.tier4_skills.navigation.occupancy_map import OccupancyMap, load_map
-from cogarch.tier4_skills.navigation.people import people_from_graph
+from cogarch.tier4_skills.navigation.people import Person, people_from_graph
 from cogarch.tier4_skills.navigation.proxemic_layer import ProxemicLayer
-from cogarch.tier4_skills.navigation.social_layer import SocialLayer
+from cogarch.tier4_skills.navigation.social_layer import STILL_SPEED, SocialLayer
 
 Pose = tuple[float, float, float]
+
+
+@dataclass
+class ZoneIntrusion:
+    """How the robot crossed one person's personal zone during the current goal.
+
+    Attributes:
+        person: the graph node id.
+        radius: the zone's radius (m), from the person's mood.
+        closest: the smallest distance (m) from the robot's centre to the person.
+        seconds: time spent inside the zone.
+    """
+
+    person: str
+    radius: float
+    closest: float
+    seconds: float = 0.0
+
+    def describe(self) -> str:
+        return (f"crossed the personal zone of {self.person} (closest {self.closest:.2f} m of "
+                f"{self.radius:g} m, {self.seconds:.1f} s)")
+
+
+@dataclass
+class Approach:
+    """A goal that is a person: stop at their zone's edge, facing the goal.
+
+    Attributes:
+        person: the person approached.
+        radius: the zone radius (m) the robot stays out of.
+        explicit: asked for with :meth:`NavigationSkill.approach_person` (the target follows
+            the person) rather than found from a goal inside a zone.
+        kind: "personal-zone edge", or "body" when only the person's body was in the way.
+    """
+
+    person: str
+    radius: float
+    explicit: bool = False
+    kind: str = "personal-zone edge"
+
+    def describe(self) -> str:
+        if self.kind == "body":
+            return f"stopped next to {self.person}, {self.radius:.2f} m: the goal was on them"
+        return f"stopped at the personal-zone edge of {self.person}, {self.radius:g} m"
 
 
 class NavigationStatus(enum.Enum):
@@ -52,6 +97,12 @@ class NavigationSkill(Component):
     block the way it stands still for up to ``people_wait_time``; when the robot is stuck it
     runs recoveries (clear costmaps, spin, back up); after ``max_recovery_attempts`` the goal
     fails with a reason so the executive can replan.
+
+    People's zones are costs, not walls (docs/social_layer.md): a goal inside someone's
+    personal zone is an *approach* -- the robot stops at the zone's edge facing the goal and
+    succeeds with that reason (:attr:`result_reason`); :meth:`approach_person` asks for it
+    explicitly. When every way crosses a zone the robot takes the cheapest crossing, at
+    ``zone_max_vel_x`` while inside a standing person's zone, and :attr:`intrusions` records it.
 
     Args:
         name: component name (``navigation``).
@@ -90,6 +141,14 @@ class NavigationSkill(Component):
         self._yaw_tolerance = float(controller["yaw_goal_tolerance"])
         self._movement_radius = float(controller["required_movement_radius"])
         self._movement_time = float(controller["movement_time_allowance"])
+        self._zone_max_vel_x = float(controller.get("zone_max_vel_x", self.local_planner.max_vel_x))
+        self._approach_margin = float(controller.get("approach_margin", 0.05))
+        for key, value in (("zone_max_vel_x", self._zone_max_vel_x),
+                           ("approach_margin", self._approach_margin)):
+            if not value >= 0 or (key == "zone_max_vel_x" and value == 0):
+                raise ConfigError(f"must be > 0, got {value}", file=cfg.source,
+                                  line=cfg.lines.get(f"controller_server.{key}"),
+                                  key=f"controller_server.{key}")
         self._people_wait_time = float(cfg.section("behavior_server")["people_wait_time"])
         if self._people_wait_time < 0:
             raise ConfigError(f"must be >= 0 (s), got {self._people_wait_time}",
@@ -107,6 +166,15 @@ class NavigationSkill(Component):
         self._target: tuple[float, float] | None = None
         self.xy_tolerance = self._xy_tolerance_default
         self.social_mode = ""
+        self.approach: Approach | None = None  # set while the goal is a person's zone edge
+        self._target_yaw: float | None = None
+        self._explicit_person: tuple[str, float | None] | None = None  # id, distance
+        #: Why the last goal succeeded, when there is more to say than "reached it".
+        self.result_reason = ""
+        #: Personal zones the robot entered during the current goal, by person id.
+        self.intrusions: dict[str, ZoneIntrusion] = {}
+        self._people: list[Person] = []
+        self._last_step_time: float | None = None
         self.replans = 0  # plans made for the current goal
         self.last_plan: PlanResult | None = None
         self._command = (0.0, 0.0)
@@ -152,6 +220,12 @@ class NavigationSkill(Component):
                               key="xy_tolerance")
         self.goal = (float(x), float(y), None if yaw is None else float(yaw))
         self._target = (float(x), float(y))
+        self._target_yaw = self.goal[2]
+        self.approach = None
+        self._explicit_person = None
+        self.result_reason = ""
+        self.intrusions = {}
+        self._last_step_time = None
         self.xy_tolerance = self._xy_tolerance_default if xy_tolerance is None \
             else float(xy_tolerance)
         self.status = NavigationStatus.ACTIVE
@@ -166,6 +240,28 @@ class NavigationSkill(Component):
         self._waiting_since = None
         self.recoveries.reset()
 
+    def approach_person(self, person: str, distance: float | None = None,
+                        xy_tolerance: float | None = None) -> None:
+        """Drive up to ``person`` (a graph node) and stop at the edge of their personal zone.
+
+        The robot stops ``approach_margin`` outside the zone of the person's mood (the social
+        layer's table, in every social mode) or ``distance`` m from them when given, facing
+        them; the stop point follows the person while they move. It succeeds with the reason
+        in :attr:`result_reason` ("stopped at the personal-zone edge of person_3, 1.6 m").
+
+        Raises:
+            ConfigError: the graph has no such person with a pose, or a bad distance.
+        """
+        if distance is not None and not (isinstance(distance, (int, float)) and distance > 0):
+            raise ConfigError(f"distance must be > 0 (m), got {distance!r}", key="distance")
+        known = {p.id: p for p in people_from_graph(self.graph)}
+        if person not in known:
+            raise ConfigError(f"no person {person!r} with a pose in the graph"
+                              f"{closest(str(person), list(known))}", key="person")
+        target = known[person]
+        self.set_goal(target.x, target.y, xy_tolerance=xy_tolerance)
+        self._explicit_person = (person, None if distance is None else float(distance))
+
     @property
     def waiting_for_people(self) -> bool:
         """True while the robot stands still because only people's zones block its way."""
@@ -176,6 +272,8 @@ class NavigationSkill(Component):
         if self.status is NavigationStatus.ACTIVE:
             self.status = NavigationStatus.IDLE
         self.goal = None
+        self.approach = None
+        self._explicit_person = None
         self.path = []
         self._path_cells = np.zeros((0, 2), dtype=np.int64)
         self._waiting_since = None
@@ -243,14 +341,22 @@ class NavigationSkill(Component):
                 return
             self._need_plan = True
             self._progress_anchor = None
+        inside_still_zone = self._record_intrusions(pose, now)
         if self._goal_reached(pose):
             return
         if self._waiting_since is not None and self.global_costmap.version == self._waited_version:
             return  # nothing changed since the last try: keep standing
         if self._should_replan(now) and not self._plan(pose, now):
             return
-        command = self.local_planner.compute_velocity(pose, self._command,
-                                                      self._path_points(), self.local_costmap.master)
+        planner = self.local_planner
+        top_speed = planner.max_vel_x
+        if inside_still_zone:  # crossing someone's zone: slowly (and briefly, the path is cheapest)
+            planner.max_vel_x = max(planner.min_vel_x, min(top_speed, self._zone_max_vel_x))
+        try:
+            command = planner.compute_velocity(pose, self._command, self._path_points(),
+                                               self.local_costmap.master)
+        finally:
+            planner.max_vel_x = top_speed
         if not command.valid:
             self._stuck(pose, command.reason)
             return
@@ -269,6 +375,7 @@ class NavigationSkill(Component):
 
     def _update_costmaps(self, pose: Pose, now: float) -> None:
         people = people_from_graph(self.graph)
+        self._people = people
         for costmap in self._costmaps():
             for layer in costmap.layers:
                 if isinstance(layer, (SocialLayer, ProxemicLayer)):
@@ -324,8 +431,8 @@ class NavigationSkill(Component):
 
     def _plan(self, pose: Pose, now: float) -> bool:
         assert self.global_costmap is not None and self.goal is not None
-        result = self.global_planner.plan(self.global_costmap.master, (pose[0], pose[1]),
-                                          (self.goal[0], self.goal[1]))
+        aim = self._aim(pose)
+        result = self.global_planner.plan(self.global_costmap.master, (pose[0], pose[1]), aim)
         self._last_plan_time = now
         self._need_plan = False
         self.last_plan = result
@@ -351,11 +458,11 @@ class NavigationSkill(Component):
         self._waiting_since = None
         self.replans += 1
         self.path = result.path
-        goal_cell = self.global_costmap.master.world_to_map(self.goal[0], self.goal[1])
+        goal_cell = self.global_costmap.master.world_to_map(*aim)
         if result.goal_cell is not None and goal_cell != (result.goal_cell[1], result.goal_cell[0]):
-            self._target = result.path[-1]  # the goal was on an obstacle or in a zone
+            self._target = result.path[-1]  # the goal was on an obstacle
         else:
-            self._target = (self.goal[0], self.goal[1])
+            self._target = aim
         self._path_cells = result.cells
         values = self.global_costmap.master.grid[result.cells[:, 0], result.cells[:, 1]]
         # Cost of the path from each of its cells to the goal, to compare the rest of it later.
@@ -379,15 +486,19 @@ class NavigationSkill(Component):
         without.grid = master.grid.copy()
         for record in records:
             record.restore(without.grid)
-        return self.global_planner.plan(without, (pose[0], pose[1]),
-                                        (self.goal[0], self.goal[1])).ok
+        return self.global_planner.plan(without, (pose[0], pose[1]), self._aim(pose)).ok
 
     def _goal_reached(self, pose: Pose) -> bool:
         assert self.goal is not None and self._target is not None
         gx, gy = self._target
-        gyaw = self.goal[2]
+        gyaw = self._target_yaw
         if math.hypot(pose[0] - gx, pose[1] - gy) > self.xy_tolerance:
             return False
+        if self.approach is not None and self.approach.kind != "body":
+            person = next((p for p in self._people if p.id == self.approach.person), None)
+            if person is not None and \
+                    math.hypot(pose[0] - person.x, pose[1] - person.y) < self.approach.radius:
+                return False  # near the spot but inside the zone: not there yet
         if gyaw is not None:
             error = math.atan2(math.sin(gyaw - pose[2]), math.cos(gyaw - pose[2]))
             if abs(error) > self._yaw_tolerance:
@@ -397,7 +508,120 @@ class NavigationSkill(Component):
         self._send(0.0, 0.0)
         self.status = NavigationStatus.SUCCEEDED
         self.progress = 1.0
+        notes = [self.approach.describe()] if self.approach is not None else []
+        notes += [i.describe() for i in self.intrusions.values()]
+        self.result_reason = "; ".join(notes)
         return True
+
+    # ------------------------------------------------------------- people's zones
+    def _social_layer(self) -> SocialLayer | None:
+        """The global costmap's social layer (its mood table), enabled or not."""
+        for costmap in self._costmaps():
+            for layer in costmap.layers:
+                if isinstance(layer, SocialLayer):
+                    return layer
+        return None
+
+    def zone_radius(self, person: Person) -> float:
+        """The personal-zone radius (m) of a person's mood (the social layer's table)."""
+        layer = self._social_layer()
+        if layer is not None:
+            return layer.radius(person.mood)
+        from cogarch.proxemics import PERSONAL_ZONE_RADIUS
+        return PERSONAL_ZONE_RADIUS.get(person.mood, PERSONAL_ZONE_RADIUS["neutral"])
+
+    def _body_radius(self) -> float:
+        """How near (m) the robot's centre may come to a person's centre without touching."""
+        layer = self._social_layer()
+        body = layer.body_radius if layer is not None else 0.25
+        return body + self.local_costmap.inscribed_radius
+
+    def _aim(self, pose: Pose) -> tuple[float, float]:
+        """Where to plan to: the goal, or the zone edge of the person the goal is an approach to."""
+        assert self.goal is not None
+        gx, gy = self.goal[0], self.goal[1]
+        people = {p.id: p for p in self._people}
+        approach: Approach | None = None
+        person: Person | None = None
+        if self._explicit_person is not None:
+            pid, distance = self._explicit_person
+            person = people.get(pid)
+            if person is not None:
+                gx, gy = person.x, person.y  # follow them
+                self.goal = (gx, gy, self.goal[2])
+                radius = distance if distance is not None else self.zone_radius(person)
+                approach = Approach(pid, radius, explicit=True)
+            elif self.approach is not None:  # out of sight: keep the last stop point
+                return self._target or (gx, gy)
+        else:
+            # A goal inside someone's zone (mood mode) or on their body (any mode).
+            best = math.inf
+            for p in self._people:
+                d = math.hypot(gx - p.x, gy - p.y)
+                if self.social_mode == "mood" and d < self.zone_radius(p) and d < best:
+                    best, person, approach = d, p, Approach(p.id, self.zone_radius(p))
+                elif d < self._body_radius() and d < best:
+                    best, person = d, p
+                    approach = Approach(p.id, self._body_radius() + self._approach_margin,
+                                        kind="body")
+        if approach is None or person is None:
+            self.approach = None
+            self._target_yaw = self.goal[2]
+            return gx, gy
+        stand = approach.radius + (self._approach_margin if approach.kind != "body" else 0.0)
+        spot = self._edge_spot(person, stand, (gx, gy), pose)
+        self.approach = approach
+        # Face the goal (the person, when the goal is on them).
+        fx, fy = (gx, gy) if math.hypot(gx - spot[0], gy - spot[1]) > 0.05 else (person.x, person.y)
+        self._target_yaw = math.atan2(fy - spot[1], fx - spot[0])
+        return spot
+
+    def _edge_spot(self, person: Person, stand: float, goal: tuple[float, float],
+                   pose: Pose) -> tuple[float, float]:
+        """The point ``stand`` m from ``person`` nearest the goal that the robot can stand on
+        and that is in nobody else's zone (ties: nearest the robot)."""
+        assert self.global_costmap is not None
+        master = self.global_costmap.master
+        toward = (goal[0] - person.x, goal[1] - person.y)
+        if math.hypot(*toward) < 1e-3:
+            toward = (pose[0] - person.x, pose[1] - person.y)
+        base = math.atan2(toward[1], toward[0])
+        best: tuple[float, float, float] | None = None
+        spot = (person.x + stand * math.cos(base), person.y + stand * math.sin(base))
+        for k in range(72):
+            angle = base + math.radians(5.0 * ((k + 1) // 2) * (1 if k % 2 else -1))
+            x, y = person.x + stand * math.cos(angle), person.y + stand * math.sin(angle)
+            cell = master.world_to_map(x, y)
+            if cell is None or master.grid[cell[1], cell[0]] >= INSCRIBED_INFLATED_OBSTACLE:
+                continue
+            if any(other.id != person.id and math.hypot(x - other.x, y - other.y)
+                   < self.zone_radius(other) for other in self._people):
+                continue
+            key = (round(math.hypot(x - goal[0], y - goal[1]), 3),
+                   math.hypot(x - pose[0], y - pose[1]))
+            if best is None or key < best[:2]:
+                best = (*key, 0.0)
+                spot = (x, y)
+        return spot
+
+    def _record_intrusions(self, pose: Pose, now: float) -> bool:
+        """Update :attr:`intrusions`; whether the robot is inside a standing person's zone."""
+        dt = 0.0 if self._last_step_time is None else max(0.0, now - self._last_step_time)
+        self._last_step_time = now
+        inside_still = False
+        for person in self._people:
+            radius = self.zone_radius(person)
+            d = math.hypot(pose[0] - person.x, pose[1] - person.y)
+            if d >= radius:
+                continue
+            record = self.intrusions.get(person.id)
+            if record is None:
+                record = self.intrusions[person.id] = ZoneIntrusion(person.id, radius, d)
+            record.closest = min(record.closest, d)
+            record.seconds += dt
+            if person.speed < STILL_SPEED:
+                inside_still = True
+        return inside_still and self.social_mode == "mood"
 
     def _update_progress(self, pose: Pose, now: float) -> None:
         if self.path and self._initial_length > 0:
