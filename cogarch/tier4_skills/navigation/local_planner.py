@@ -6,7 +6,11 @@ trajectory entering a cell >= INSCRIBED (253: obstacles, the inscribed zone and 
 of the social layer), and picks the lowest
 ``path_distance_bias * d_path + goal_distance_bias * d_goal + occdist_scale * max_cost``,
 where d_path is the endpoint's distance to the global path and d_goal its distance to a
-carrot point ``lookahead`` metres along the path.
+carrot point ``lookahead`` metres along the path. People's personal zones (given as
+Gaussians, see :func:`zone_rows`) add ``zone_penalty`` to any trajectory that enters one from
+outside: the robot keeps out whenever some admissible trajectory does, and crosses (the
+cheapest way) only when none does -- the paper's "keep the robot in the cell with less cost"
+without turning a zone into a wall.
 """
 
 from __future__ import annotations
@@ -57,6 +61,9 @@ class DWAPlanner:
             metre, per cost unit).
         lookahead: distance (m) along the path of the carrot point the goal term pulls to.
         controller_frequency: control rate (Hz), the dynamic window's time step.
+        zone_penalty: score added to a trajectory entering a personal zone from outside
+            (100 outweighs ~3 m of path distance: a zone is entered only when every other
+            trajectory is rejected).
     """
 
     def __init__(self, *, max_vel_x: float = 0.3, min_vel_x: float = 0.0,
@@ -64,13 +71,15 @@ class DWAPlanner:
                  vx_samples: int = 6, vtheta_samples: int = 21, sim_time: float = 1.5,
                  sim_granularity: float = 0.1, path_distance_bias: float = 32.0,
                  goal_distance_bias: float = 20.0, occdist_scale: float = 0.02,
-                 lookahead: float = 1.0, controller_frequency: float = 10.0) -> None:
+                 lookahead: float = 1.0, controller_frequency: float = 10.0,
+                 zone_penalty: float = 100.0) -> None:
         checks = {"max_vel_x": max_vel_x > 0, "min_vel_x": min_vel_x <= max_vel_x,
                   "max_vel_theta": max_vel_theta > 0, "acc_lim_x": acc_lim_x > 0,
                   "acc_lim_theta": acc_lim_theta > 0, "vx_samples": vx_samples >= 1,
                   "vtheta_samples": vtheta_samples >= 1, "sim_time": sim_time > 0,
                   "sim_granularity": 0 < sim_granularity <= sim_time,
-                  "lookahead": lookahead > 0, "controller_frequency": controller_frequency > 0}
+                  "lookahead": lookahead > 0, "controller_frequency": controller_frequency > 0,
+                  "zone_penalty": zone_penalty >= 0}
         for key, ok in checks.items():
             if not ok:
                 raise ConfigError(f"invalid value {locals()[key]!r}", key=key)
@@ -88,6 +97,7 @@ class DWAPlanner:
         self.occdist_scale = float(occdist_scale)
         self.lookahead = float(lookahead)
         self.controller_frequency = float(controller_frequency)
+        self.zone_penalty = float(zone_penalty)
 
     def dynamic_window(self, v: float, w: float) -> tuple[np.ndarray, np.ndarray]:
         """The sampled speeds and turn rates reachable in one control period."""
@@ -125,8 +135,11 @@ class DWAPlanner:
 
     def compute_velocity(self, pose: tuple[float, float, float], velocity: tuple[float, float],
                          path: np.ndarray | list[tuple[float, float]],
-                         costmap: Costmap2D) -> VelocityCommand:
-        """The best command from ``pose`` (map frame) at ``velocity`` (v, w) to follow ``path``."""
+                         costmap: Costmap2D, zones: np.ndarray | None = None) -> VelocityCommand:
+        """The best command from ``pose`` (map frame) at ``velocity`` (v, w) to follow ``path``.
+
+        ``zones``: personal zones as rows of :func:`zone_rows` (None: none).
+        """
         path = np.asarray(path, dtype=np.float64).reshape(-1, 2)
         if len(path) == 0:
             return VelocityCommand(valid=False, reason="no path to follow")
@@ -147,7 +160,10 @@ class DWAPlanner:
                              self.sim_time / steps, costmap.grid, costmap.origin_x,
                              costmap.origin_y, costmap.resolution, here, segment,
                              float(carrot[0]), float(carrot[1]), self.path_distance_bias,
-                             self.goal_distance_bias, self.occdist_scale)
+                             self.goal_distance_bias, self.occdist_scale,
+                             _NO_ZONES if zones is None or len(zones) == 0
+                             else np.ascontiguousarray(zones, dtype=np.float64),
+                             self.zone_penalty)
         if best < 0:
             return VelocityCommand(valid=False, reason=f"all {len(v)} trajectories collide or "
                                                        f"enter a personal zone")
@@ -159,6 +175,30 @@ class DWAPlanner:
     @staticmethod
     def _nearest_index(path: np.ndarray, pose: tuple[float, float, float]) -> int:
         return int(np.argmin(np.hypot(path[:, 0] - pose[0], path[:, 1] - pose[1])))
+
+
+_NO_ZONES = np.zeros((0, 7))
+
+
+def zone_rows(zones: list[tuple[float, float, float, float, float, float, float]]) -> np.ndarray:
+    """Personal zones for :meth:`DWAPlanner.compute_velocity`, one row per person:
+    (x, y, cos heading, sin heading, front variance, variance, level). A point is inside when
+    ``along^2 / (2 var_along) + across^2 / (2 var) < level`` (var_along the front variance
+    ahead of the person, the variance behind)."""
+    return np.asarray(zones, dtype=np.float64).reshape(-1, 7)
+
+
+@njit(cache=True)
+def _in_zone(zones: np.ndarray, x: float, y: float) -> bool:  # pragma: no cover - compiled
+    for j in range(zones.shape[0]):
+        dx = x - zones[j, 0]
+        dy = y - zones[j, 1]
+        along = zones[j, 2] * dx + zones[j, 3] * dy
+        across = -zones[j, 3] * dx + zones[j, 2] * dy
+        var_along = zones[j, 4] if along > 0 else zones[j, 5]
+        if along * along / (2 * var_along) + across * across / (2 * zones[j, 5]) < zones[j, 6]:
+            return True
+    return False
 
 
 def _linspace(start: float, stop: float, num: int) -> list[float]:
@@ -202,7 +242,8 @@ def _best_rollout(x0: float, y0: float, yaw0: float, v: np.ndarray, w: np.ndarra
                   step_time: float, grid: np.ndarray, origin_x: float, origin_y: float,
                   resolution: float, here: int, segment: np.ndarray, carrot_x: float,
                   carrot_y: float, path_bias: float, goal_bias: float,
-                  occdist_scale: float) -> int:  # pragma: no cover - compiled
+                  occdist_scale: float, zones: np.ndarray,
+                  zone_penalty: float) -> int:  # pragma: no cover - compiled
     """Index of the lowest-scoring admissible (v, w) pair, or -1 when every one is rejected.
 
     Same arithmetic as :meth:`DWAPlanner.rollout` and the scoring it replaced: exact unicycle
@@ -210,6 +251,8 @@ def _best_rollout(x0: float, y0: float, yaw0: float, v: np.ndarray, w: np.ndarra
     """
     height, width = grid.shape
     inside_zone = INSCRIBED_INFLATED_OBSTACLE <= here <= LETHAL_OBSTACLE
+    # Zones are only penalised when entered from outside: a robot already in one leaves it.
+    check_zones = zones.shape[0] > 0 and not _in_zone(zones, x0, y0)
     sin0, cos0 = math.sin(yaw0), math.cos(yaw0)
     best = -1
     best_score = math.inf
@@ -217,6 +260,7 @@ def _best_rollout(x0: float, y0: float, yaw0: float, v: np.ndarray, w: np.ndarra
         vk, wk = v[k], w[k]
         turning = abs(wk) > 1e-6
         rejected = False
+        entered = False
         occupancy = 0
         cost = 0
         ex, ey = x0, y0
@@ -245,6 +289,8 @@ def _best_rollout(x0: float, y0: float, yaw0: float, v: np.ndarray, w: np.ndarra
                 break
             if cost != NO_INFORMATION and cost > occupancy:
                 occupancy = cost
+            if check_zones and not entered and _in_zone(zones, ex, ey):
+                entered = True
         if rejected or (here == LETHAL_OBSTACLE and cost >= LETHAL_OBSTACLE):
             continue
         d_path = math.inf
@@ -256,6 +302,8 @@ def _best_rollout(x0: float, y0: float, yaw0: float, v: np.ndarray, w: np.ndarra
                 d_path = d
         d_goal = math.hypot(ex - carrot_x, ey - carrot_y)
         score = path_bias * d_path + goal_bias * d_goal + occdist_scale * float(occupancy)
+        if entered:
+            score += zone_penalty
         if score < best_score or best < 0:
             best_score = score
             best = k

@@ -81,6 +81,7 @@ controller_server:
     goal_distance_bias: 20.0
     occdist_scale: 0.02
     lookahead: 1.0
+    zone_penalty: 100.0             # added to a rollout entering a personal zone from outside (mood)
 
 behavior_server:
   max_recovery_attempts: 4          # then the goal fails and the executive replans

@@ -24,6 +24,7 @@ from cogarch.tier4_skills.navigation.costmap import (
     LayeredCostmap,
 )
 from cogarch.tier4_skills.navigation.global_planner import PlanResult
+from cogarch.tier4_skills.navigation.local_planner import zone_rows
 from cogarch.tier4_skills.navigation.obstacle_layer import ObstacleLayer
 from cogarch.tier4_skills.navigation.occupancy_map import OccupancyMap, load_map
 from cogarch.tier4_skills.navigation.people import Person, people_from_graph
@@ -354,7 +355,7 @@ class NavigationSkill(Component):
             planner.max_vel_x = max(planner.min_vel_x, min(top_speed, self._zone_max_vel_x))
         try:
             command = planner.compute_velocity(pose, self._command, self._path_points(),
-                                               self.local_costmap.master)
+                                               self.local_costmap.master, self._zones_near(pose))
         finally:
             planner.max_vel_x = top_speed
         if not command.valid:
@@ -603,6 +604,23 @@ class NavigationSkill(Component):
                 best = (*key, 0.0)
                 spot = (x, y)
         return spot
+
+    def _zones_near(self, pose: Pose) -> np.ndarray | None:
+        """The personal zones the DWA's rollouts can reach (mood mode), or None.
+
+        The approached person's zone is left out: the robot is meant to come to its edge.
+        """
+        if self.social_mode != "mood":
+            return None
+        layer = self._social_layer()
+        if layer is None:
+            return None
+        reach = self.local_planner.max_vel_x * self.local_planner.sim_time + 0.5
+        skip = self.approach.person if self.approach is not None else None
+        rows = [layer.zone_row(p) for p in self._people if p.id != skip
+                and math.hypot(p.x - pose[0], p.y - pose[1])
+                < reach + layer.reach_of(p.mood, p.speed)]
+        return zone_rows(rows) if rows else None
 
     def _record_intrusions(self, pose: Pose, now: float) -> bool:
         """Update :attr:`intrusions`; whether the robot is inside a standing person's zone."""

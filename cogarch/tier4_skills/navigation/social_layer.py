@@ -152,6 +152,19 @@ class SocialLayer(PeopleLayer):
         cost = np.where(d <= self.body_radius + 1e-9, LETHAL_OBSTACLE, cost)
         return cost.astype(np.uint8)
 
+    def zone_row(self, person: Person) -> tuple[float, float, float, float, float, float, float]:
+        """The person's personal zone (where the cost exceeds ``radius_cost``) as a row of
+        :func:`~cogarch.tier4_skills.navigation.local_planner.zone_rows`."""
+        var = self.sigma(person.mood) ** 2
+        speed = person.speed
+        if speed >= STILL_SPEED and self.factor > 0:
+            c, s = person.vx / speed, person.vy / speed
+            front = var * (1.0 + self.factor * speed)
+        else:
+            c, s, front = 1.0, 0.0, var
+        return (person.x, person.y, c, s, front, var,
+                math.log(self.amplitude / self.radius_cost))
+
     def cost_at_distance(self, distance: np.ndarray | float, mood: str) -> np.ndarray:
         """The cost at distances (m) from a still person of ``mood``."""
         return self.cost_at(distance, 0.0, mood)
