@@ -66,8 +66,8 @@ def _social_layer_rows(quick: bool) -> list[dict]:
     social = _layer_update(SocialLayer(), people_per_round)
     proxemic = _layer_update(ProxemicLayer(), people_per_round)
     return [{"benchmark": "social layer update, 20 people, 200x200 local costmap",
-             "measured": social, "unit": "ms (median)", "target": "<= 1 ms",
-             "passed": social <= 1.0,
+             "measured": social, "unit": "ms (median)", "target": "<= 0.1 ms",
+             "passed": social <= 0.1,
              "reference": f"Lu & Smart proxemic layer, same people: {proxemic:.3g} ms"}]
 
 

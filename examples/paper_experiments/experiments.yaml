@@ -26,10 +26,9 @@ experiments:
       (amplitude 77, covariance 0.25, cutoff 10) a still person's zone reaches about 1 m, wider
       than 0.9 m, so experiment 1 alone cannot separate the two social layers; the
       mood-dependent radii make the difference in experiment 2. How far outside the personal
-      zone the mood-adaptive robot passes (d_min between the personal and the social radius)
-      is set by the social layer's social-zone Gaussian (amplitude and social radius in
-      cogarch/tier4_skills/navigation/navigation.yaml), which the planner trades against path
-      length; so are the extra metres of d_t.
+      zone the mood-adaptive robot passes is set by where the social layer's Gaussian ends
+      (cost 33 at 1.12 r, the edge the planners ride; docs/social_layer.md), less the
+      controller's and the people tracker's errors.
   exp2:
     title: "Experiment 2: negative, positive and neutral people"
     scenario: exp2_three_moods.yaml
@@ -52,13 +51,11 @@ experiments:
       A negative-mood person crosses the first leg back and forth, a positive-mood person walks
       towards the robot along the second leg, a neutral person stands by the first leg.
     notes: >
-      Here no method keeps Psi = 0. The crossing walker (0.5 m/s) is faster than the robot
-      (0.3 m/s) and the social layer draws circular zones where people are, not where they are
-      going (the paper's layer has no velocity term; Lu & Smart's only stretches the zone ahead
-      of a walker), so a walker can step into the robot's way faster than the planner moves it
-      out. The camera's 58 degree view also loses walkers beside the robot. The mood-adaptive
-      robot still spends the least time in anyone's zone, at the price of long waits and turns
-      (tau and CHC).
+      The crossing walker (0.5 m/s) is faster than the robot (0.3 m/s). The mood-adaptive
+      layer stretches a walker's Gaussian ahead of them (variance x (1 + 5 v), as Lu & Smart
+      do) on top of the mood's covariance, so the planners keep out of where a walker is
+      going; but a walker can still step into the robot's way faster than it can move out, and
+      the camera's 58 degree view loses walkers beside the robot.
   group:
     title: "Beyond the paper: a conversation group"
     scenario: group.yaml
