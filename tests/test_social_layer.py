@@ -40,12 +40,11 @@ def distances(costmap: LayeredCostmap, x: float, y: float) -> np.ndarray:
 
 def documented_cost(d: np.ndarray, r: float) -> np.ndarray:
     """docs/social_layer.md: 252 exp(-d^2 / (2 sigma^2)), sigma = r / sqrt(2 ln(252 / 50)),
-    written down to 33, the body (0.25 m) LETHAL and the robot's inscribed radius round it
-    INSCRIBED."""
+    written out to r + 0.25 m, the body (0.25 m) LETHAL and the robot's inscribed radius round
+    it INSCRIBED."""
     sigma = r / math.sqrt(2.0 * math.log(252.0 / 50.0))
     cost = 252.0 * np.exp(-d ** 2 / (2.0 * sigma ** 2))
-    cost = np.where(cost < 33.0, 0.0, cost)
-    return cost
+    return np.where(d > r + 0.25 + 1e-6, 0.0, cost)
 
 
 @pytest.mark.parametrize("mood, personal", [("positive", 0.6), ("neutral", 0.9),
@@ -73,10 +72,10 @@ def test_written_cost_is_the_documented_gaussian_and_the_radius_is_where_it_is_5
     # No walls: nothing >= INSCRIBED outside the body's footprint.
     assert grid[soft].max() < INSCRIBED_INFLATED_OBSTACLE
     assert (grid[d <= 0.25 - RES] == LETHAL_OBSTACLE).all()
-    # The zone is written out to 1.12 r (cost 33) and no farther.
+    # The zone is written out to r + 0.25 m and no farther.
     edge = layer.edge(mood)
-    assert edge == pytest.approx(1.1211 * personal, rel=1e-3)
-    assert (grid[d <= edge - RES] >= 33).all() and not grid[d > edge + RES].any()
+    assert edge == pytest.approx(personal + 0.25)
+    assert (grid[d <= edge - RES] > 0).all() and not grid[d > edge + RES].any()
 
 
 def test_the_covariance_follows_the_mood() -> None:
@@ -96,7 +95,8 @@ def test_a_walking_persons_zone_stretches_ahead_on_top_of_the_mood() -> None:
     m = costmap.master
     still_edge = layer.edge("neutral")
     ahead = still_edge * math.sqrt(1 + 5 * 0.5)
-    assert m.cost_at(ahead - 0.1, 0.0) >= 33 and m.cost_at(ahead + 0.1, 0.0) == 0
+    assert m.cost_at(ahead - 0.1, 0.0) >= layer.cutoff("neutral") - 1
+    assert m.cost_at(ahead + 0.1, 0.0) == 0
     assert m.cost_at(-still_edge - 0.1, 0.0) == 0  # behind: the mood's Gaussian
     assert m.cost_at(0.0, still_edge + 0.1) == 0  # beside: the mood's Gaussian
     # Written cost matches cost_at (the kernel is binned by 0.05 m/s and 5 degrees).
@@ -106,16 +106,17 @@ def test_a_walking_persons_zone_stretches_ahead_on_top_of_the_mood() -> None:
 
 def test_the_mood_table_amplitude_and_cutoff_are_parameters() -> None:
     layer = SocialLayer(personal_zone_radius={"positive": 0.5, "neutral": 1.0, "negative": 2.0},
-                        amplitude=200, radius_cost=40, cutoff=20)
+                        amplitude=200, radius_cost=40, edge_margin=0.5)
     assert layer.radius("neutral") == 1.0
     assert layer.cost_at_distance(1.0, "neutral") == 40
+    assert layer.cost_at_distance(1.45, "neutral") > 0 and layer.cost_at_distance(1.55, "neutral") == 0
     with pytest.raises(ConfigError, match="negative"):
         SocialLayer(personal_zone_radius={"positive": 0.6, "neutral": 0.9})
     with pytest.raises(ConfigError, match="unknown mood 'angry'"):
         SocialLayer(personal_zone_radius={"positive": 0.6, "neutral": 0.9, "negative": 1.6,
                                           "angry": 2.0})
-    with pytest.raises(ConfigError, match="cutoff"):
-        SocialLayer(cutoff=0)
+    with pytest.raises(ConfigError, match="edge_margin"):
+        SocialLayer(edge_margin=-0.1)
     with pytest.raises(ConfigError, match="amplitude"):
         SocialLayer(amplitude=253)
 
@@ -137,7 +138,7 @@ def test_zones_of_people_who_left_are_cleared_and_others_redrawn() -> None:
     assert grid.cost_at(-2.0, 0.0) == 0
     assert grid.cost_at(-2.0, 1.0) == 0
     assert grid.cost_at(2.5, 0.0) == LETHAL_OBSTACLE
-    # 0.9 m from b's old place (inside its 1.01 m zone), 1.7 m from the new one.
+    # 0.9 m from b's old place (inside its 1.15 m zone), 1.4 m from the new one.
     assert grid.cost_at(1.1, 0.0) == 0
     layer.set_people([])
     costmap.update(0, 0)
@@ -163,7 +164,7 @@ def test_the_social_layer_works_in_the_local_and_the_global_costmap() -> None:
         social.set_people([Person("p", 1.0, 1.0, mood="negative")])
         costmap.update(0.0, 0.0)
         assert 50 < costmap.master.cost_at(1.0, 1.0 + 1.55) < INSCRIBED_INFLATED_OBSTACLE, name
-        assert costmap.master.cost_at(1.0, 1.0 + 1.9) == 0, name
+        assert costmap.master.cost_at(1.0, 1.0 + 2.0) == 0, name
         social.set_people([])
         costmap.update(0.0, 0.0)
         assert costmap.master.cost_at(1.0, 1.0) == 0, name

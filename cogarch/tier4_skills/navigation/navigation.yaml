@@ -16,7 +16,7 @@ global_costmap:
     plugin: SocialLayer
     amplitude: 252            # cost at the person (a zone is a cost, never a wall)
     radius_cost: 50           # cost at the personal-zone radius (this sets each mood's covariance)
-    cutoff: 33                # written out to this cost, at 1.12 r: the edge the planners ride
+    edge_margin: 0.25         # m: written out to r + 0.25, the edge the planners ride
     body_radius: 0.25         # m, the person's body (LETHAL)
     factor: 5                 # front stretch per m/s of a walker (Lu & Smart's)
     personal_zone_radius: {positive: 0.6, neutral: 0.9, negative: 1.6}
@@ -37,7 +37,7 @@ local_costmap:
     plugin: SocialLayer
     amplitude: 252            # cost at the person (a zone is a cost, never a wall)
     radius_cost: 50           # cost at the personal-zone radius (this sets each mood's covariance)
-    cutoff: 33                # written out to this cost, at 1.12 r: the edge the planners ride
+    edge_margin: 0.25         # m: written out to r + 0.25, the edge the planners ride
     body_radius: 0.25         # m, the person's body (LETHAL)
     factor: 5                 # front stretch per m/s of a walker (Lu & Smart's)
     personal_zone_radius: {positive: 0.6, neutral: 0.9, negative: 1.6}

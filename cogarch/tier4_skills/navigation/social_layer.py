@@ -9,10 +9,11 @@ covariance. This layer writes exactly that, at distance d from a still person:
 where r is the personal-zone radius of the person's mood (0.6 m positive, 0.9 m neutral, 1.6 m
 negative by default). So **the radius is where the Gaussian falls to ``radius_cost``** (50 by
 default): every cell nearer than r costs more, every cell farther costs less. The Gaussian is
-written on out to where it falls to ``cutoff`` (33), at ``r * sqrt(ln(amplitude / cutoff) /
-ln(amplitude / radius_cost))`` = 1.12 r: the planners ride that edge (the jump from 0 to
-``cutoff`` is what holds them off), so the robot passes about 0.07 / 0.11 / 0.19 m outside the
-zone, a margin for the controller's tracking error. Every cost is below INSCRIBED (253), so a
+written on out to ``r + edge_margin`` (0.25 m) and not beyond: the planners ride that edge
+(the jump from 0 to the Gaussian's value there, 14 / 22 / 33, is what holds them off), so the
+robot passes about ``edge_margin`` outside the zone, a margin for the people tracker's and the
+controller's errors, which are absolute (measured 0.09-0.15 m), not proportional to the
+zone. Every cost is below INSCRIBED (253), so a
 zone is never a wall: crossing it has a finite, high price (up to ``amplitude`` = 252 at the
 person), paid only when there is no way round.
 
@@ -62,7 +63,7 @@ class SocialLayer(PeopleLayer):
         personal_zone_radius: mood -> personal-zone radius r (m); every mood in MOODS is needed.
         amplitude: cost at the person's centre (<= 252: a zone is a cost, never a wall).
         radius_cost: the Gaussian's value at r; this fixes the covariance of each mood.
-        cutoff: the Gaussian is written out to where it falls to this value (beyond r).
+        edge_margin: the Gaussian is written out to ``r + edge_margin`` (m), not beyond.
         body_radius: the person's body (m), written LETHAL; the robot's inscribed radius
             around it is written INSCRIBED.
         factor: stretch of the front variance per m/s of the person's speed (Lu & Smart's 5).
@@ -72,7 +73,7 @@ class SocialLayer(PeopleLayer):
 
     def __init__(self, name: str = "social_layer", *,
                  personal_zone_radius: Mapping[str, float] | None = None,
-                 amplitude: float = 252.0, radius_cost: float = 50.0, cutoff: float = 33.0,
+                 amplitude: float = 252.0, radius_cost: float = 50.0, edge_margin: float = 0.25,
                  body_radius: float = 0.25, factor: float = 5.0, **kwargs: object) -> None:
         super().__init__(name, **kwargs)  # type: ignore[arg-type]
         radii = dict(PERSONAL_ZONE_RADIUS if personal_zone_radius is None else personal_zone_radius)
@@ -85,10 +86,13 @@ class SocialLayer(PeopleLayer):
             if not (isinstance(value, (int, float)) and not isinstance(value, bool) and value > 0):
                 raise ConfigError(f"need a radius > 0 (m) for mood '{mood}', got {value!r}",
                                   key=f"{name}.personal_zone_radius.{mood}")
-        if not 0 < cutoff < radius_cost < amplitude <= MAX_NON_OBSTACLE:
-            raise ConfigError(f"need 0 < cutoff < radius_cost < amplitude <= {MAX_NON_OBSTACLE}"
-                              f", got cutoff {cutoff}, radius_cost {radius_cost}, amplitude "
-                              f"{amplitude}", key=f"{name}.radius_cost")
+        if not 0 < radius_cost < amplitude <= MAX_NON_OBSTACLE:
+            raise ConfigError(f"need 0 < radius_cost < amplitude <= {MAX_NON_OBSTACLE}, got "
+                              f"radius_cost {radius_cost}, amplitude {amplitude}",
+                              key=f"{name}.radius_cost")
+        if not 0 <= edge_margin <= 2.0:
+            raise ConfigError(f"must be in [0, 2] (m), got {edge_margin}",
+                              key=f"{name}.edge_margin")
         if not body_radius >= 0:
             raise ConfigError(f"must be >= 0 (m), got {body_radius}", key=f"{name}.body_radius")
         if not factor >= 0:
@@ -96,7 +100,7 @@ class SocialLayer(PeopleLayer):
         self.personal_zone_radius = {m: float(radii[m]) for m in MOODS}
         self.amplitude = float(amplitude)
         self.radius_cost = float(radius_cost)
-        self.cutoff = float(cutoff)
+        self.edge_margin = float(edge_margin)
         self.body_radius = float(body_radius)
         self.factor = float(factor)
         self._stamps: OrderedDict[tuple, tuple[np.ndarray, int, int]] = OrderedDict()
@@ -110,15 +114,14 @@ class SocialLayer(PeopleLayer):
         """Standard deviation (m) of a still person's Gaussian: the mood's covariance is its square."""
         return self.radius(mood) / math.sqrt(2.0 * math.log(self.amplitude / self.radius_cost))
 
-    @property
-    def edge_ratio(self) -> float:
-        """How far the written zone reaches, as a multiple of r (where the cost is ``cutoff``)."""
-        return math.sqrt(math.log(self.amplitude / self.cutoff)
-                         / math.log(self.amplitude / self.radius_cost))
-
     def edge(self, mood: str) -> float:
-        """Distance (m) from a still person at which the written zone ends (cost ``cutoff``)."""
-        return self.radius(mood) * self.edge_ratio
+        """Distance (m) from a still person at which the written zone ends, r + edge_margin."""
+        return self.radius(mood) + self.edge_margin
+
+    def cutoff(self, mood: str) -> float:
+        """The Gaussian's value at the zone's edge: lower costs are not written."""
+        edge = self.edge(mood)
+        return self.amplitude * math.exp(-edge ** 2 / (2.0 * self.sigma(mood) ** 2))
 
     def collision_radius(self) -> float:
         """Distance (m) within which the robot's centre would touch the person's body."""
@@ -129,7 +132,7 @@ class SocialLayer(PeopleLayer):
                 vx: float = 0.0, vy: float = 0.0) -> np.ndarray:
         """The layer's cost at offsets (dx, dy) (m) from a person of ``mood`` walking at (vx, vy).
 
-        0 where nothing is written (below ``cutoff``), LETHAL on the body, INSCRIBED where the
+        0 where nothing is written (beyond the edge), LETHAL on the body, INSCRIBED where the
         robot would touch it.
         """
         dx = np.asarray(dx, dtype=np.float64)
@@ -145,8 +148,8 @@ class SocialLayer(PeopleLayer):
         else:
             exponent = (dx ** 2 + dy ** 2) / (2 * var)
         cost = self.amplitude * np.exp(-exponent)
-        # A tiny tolerance keeps a cell exactly at the cutoff (up to rounding) in.
-        cost = np.where(cost < self.cutoff - 1e-9, 0.0, np.floor(cost + 1e-9))
+        # A tiny tolerance keeps a cell exactly at the edge (up to rounding) in.
+        cost = np.where(cost < self.cutoff(mood) * (1 - 1e-9), 0.0, np.floor(cost + 1e-9))
         d = np.hypot(dx, dy)
         cost = np.where(d <= self.collision_radius() + 1e-9, INSCRIBED_INFLATED_OBSTACLE, cost)
         cost = np.where(d <= self.body_radius + 1e-9, LETHAL_OBSTACLE, cost)
