@@ -98,3 +98,31 @@ def test_a_robot_on_a_lethal_cell_backs_out_of_it_not_deeper() -> None:
     assert command.valid
     end = command.trajectory[-1]
     assert costmap.cost_at(end[0], end[1]) < LETHAL_OBSTACLE
+
+
+def test_a_rollout_into_a_personal_zone_is_taken_only_when_nothing_else_is_admissible() -> None:
+    from cogarch.tier4_skills.navigation.local_planner import zone_rows
+
+    costmap = Costmap2D(200, 100, 0.05)
+    planner = DWAPlanner()
+    pose, velocity = (1.0, 2.5, 0.0), (0.3, 0.0)
+    path = straight_path(1.0, 9.0)
+    # A zone (r = 0.6 m: level ln(252/50) at sigma 0.334) just ahead and to the left of the path.
+    level = math.log(252 / 50)
+    zone = zone_rows([(1.6, 3.0, 1.0, 0.0, 0.334 ** 2, 0.334 ** 2, level)])
+    free = planner.compute_velocity(pose, velocity, path, costmap)
+    kept_out = planner.compute_velocity(pose, velocity, path, costmap, zone)
+    assert free.valid and kept_out.valid
+
+    def inside(command) -> bool:
+        return bool((np.hypot(command.trajectory[:, 0] - 1.6,
+                              command.trajectory[:, 1] - 3.0) < 0.6).any())
+    assert inside(free) and not inside(kept_out)
+    # Every rollout enters a zone round the robot's way: it still moves (a finite price).
+    ring = zone_rows([(x, y, 1.0, 0.0, 0.334 ** 2, 0.334 ** 2, level)
+                      for x, y in ((1.8, 2.5), (1.6, 3.1), (1.6, 1.9))])
+    crossing = planner.compute_velocity(pose, velocity, path, costmap, ring)
+    assert crossing.valid and crossing.linear > 0
+    # Already inside a zone, the robot is free to leave it.
+    inside_now = zone_rows([(1.2, 2.5, 1.0, 0.0, 0.334 ** 2, 0.334 ** 2, level)])
+    assert planner.compute_velocity(pose, velocity, path, costmap, inside_now).linear > 0
