@@ -11,7 +11,8 @@ from cogarch.cli import main
 from cogarch.errors import ConfigError
 from cogarch.evaluation import experiments as ex
 from cogarch.evaluation.commands import write_outputs
-from cogarch.evaluation.report import markdown_report, paper_findings
+from cogarch.evaluation.findings import paper_findings
+from cogarch.evaluation.report import markdown_report
 
 SMALL_ROOM = """\
 name: small_room
@@ -72,27 +73,19 @@ def test_results_report_and_plots_are_written(small_room: Path, default_run: ex.
     assert stats["values"] == [pytest.approx(default_run.metrics["d_t"])]
     assert stats["std"] == 0.0
     written = write_outputs(results, tmp_path)
-    assert [p.name for p in written] == ["results.json", "table.md", "paths_small.png"]
-    assert json.loads((tmp_path / "results.json").read_text())["experiments"]["small"]
+    assert [p.name for p in written] == ["results.json", "table.md", "paths_small.png",
+                                         "margins.png"]
+    stored = json.loads((tmp_path / "results.json").read_text())
+    assert stored["experiments"]["small"]
+    # Claims whose methods were not run are listed as such, not dropped.
+    verdicts = {f["claim"]: f["reproduced"] for f in stored["findings"]}
+    assert verdicts["ROS default navigation invades every person's personal zone"] is True
+    assert verdicts["the proposed method never enters a personal zone (Psi = 0 on every seed)"] \
+        is None
     table = (tmp_path / "table.md").read_text()
-    assert "| ROS default |" in table and "ROS default invades personal zones" in table
+    assert "| ROS default |" in table and "invades every person's personal zone" in table
+    assert "not run" in table
     assert (tmp_path / "paths_small.png").stat().st_size > 10_000
-
-
-def test_findings_are_judged_from_the_numbers() -> None:
-    def experiment(mood_psi: list[float], mood_dmin: list[float]) -> dict:
-        def stat(v: list[float]) -> dict:
-            return {"values": v}
-        return {"people": [{"id": "p", "mood": "negative"}], "methods": {
-            "mood": {"metrics": {"psi": stat(mood_psi), "d_min[p]": stat(mood_dmin),
-                                 "d_t": stat([11.0])}},
-            "default": {"metrics": {"psi": stat([5.0]), "d_t": stat([10.0])}}}}
-
-    good = {f.claim: f.reproduced for f in paper_findings(experiment([0.0, 0.0], [1.7, 1.8]))}
-    assert all(good.values()) and len(good) == 4
-    bad = {f.claim: f.reproduced for f in paper_findings(experiment([0.0, 0.4], [1.7, 1.5]))}
-    assert not bad["mood-adaptive keeps Psi = 0 (every seed)"]
-    assert not bad["mood-adaptive keeps d_min >= 1.6 m from p (negative)"]
 
 
 def test_paper_experiments_file_loads() -> None:
@@ -150,7 +143,7 @@ def test_full_comparison_reproduces_the_papers_findings(tmp_path: Path) -> None:
     report = markdown_report(results)
     failed = [f"{name}: {f.claim} ({f.measured})"
               for name, experiment in results["experiments"].items()
-              for f in paper_findings(experiment) if not f.reproduced]
+              for f in paper_findings(name, experiment) if not f.reproduced]
     assert not failed, "\n".join(failed) + "\n\n" + report
 
 

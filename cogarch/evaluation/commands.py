@@ -177,14 +177,14 @@ def _run_report(args: argparse.Namespace) -> int:
     if not isinstance(results, dict) or not isinstance(results.get("experiments"), dict):
         raise ConfigError("expected a results.json with an 'experiments' mapping", file=str(path))
     if args.experiments:
-        from cogarch.evaluation.experiments import load_experiments
+        from cogarch.evaluation.experiments import load_experiments, paper_reference
 
         specs = load_experiments(args.experiments)
         for name, experiment in results["experiments"].items():
             if name in specs:
                 spec = specs[name]
                 experiment.update(title=spec.title, description=spec.description,
-                                  notes=spec.notes)
+                                  notes=spec.notes, paper_reference=paper_reference(spec))
     _scenario_paths(results, lambda scenario: str((path.parent / scenario).resolve()))
     for path_written in write_outputs(results, Path(args.out) if args.out else path.parent):
         print(f"wrote {path_written}")
@@ -192,11 +192,20 @@ def _run_report(args: argparse.Namespace) -> int:
 
 
 def write_outputs(results: dict[str, Any], out: Path) -> list[Path]:
-    """results.json, table.md and one path plot per experiment."""
-    from cogarch.evaluation.report import markdown_report
+    """results.json, table.md, one path plot per experiment and the margins figure.
+
+    results.json also gets the judged claims (``findings``) and, per experiment with a paper
+    table, the paper-vs-measured rows (``paper_comparison``), as table.md shows them.
+    """
+    from cogarch.evaluation.findings import all_findings
+    from cogarch.evaluation.report import markdown_report, paper_comparison
 
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "results.json", out / "table.md"]
+    for experiment in results["experiments"].values():
+        if experiment.get("paper_reference"):
+            experiment["paper_comparison"] = paper_comparison(experiment)
+    results["findings"] = [f.as_dict() for f in all_findings(results)]
     # Scenario paths are stored relative to the results file, so a results directory that is
     # committed or copied still finds its scenarios.
     stored = json.loads(json.dumps(results, default=_json_default))
@@ -207,7 +216,39 @@ def write_outputs(results: dict[str, Any], out: Path) -> list[Path]:
     written[1].write_text(markdown_report(results))
     for name, experiment in results["experiments"].items():
         written.append(plot_experiment(experiment, out / f"paths_{name}.png"))
+    margins = plot_margins(results, out / "margins.png")
+    if margins is not None:
+        written.append(margins)
     return written
+
+
+def plot_margins(results: dict[str, Any], path: Path) -> Path | None:
+    """d_min - R per person and method, with the paper's value marked (None: nothing to draw)."""
+    from cogarch.evaluation import plots
+    from cogarch.evaluation.metrics import PERSONAL_ZONE_RADIUS
+
+    panels = []
+    for experiment in results["experiments"].values():
+        ref = experiment.get("paper_reference") or {}
+        if not experiment.get("paper"):
+            continue
+        people = []
+        for p in experiment["people"]:
+            radius = PERSONAL_ZONE_RADIUS[p["mood"]]
+            measured, paper = {}, {}
+            for method, result in experiment["methods"].items():
+                stat = result["metrics"].get(f"d_min[{p['id']}]")
+                if stat and stat.get("mean") is not None:
+                    measured[method] = (stat["mean"] - radius, stat["std"] or 0.0)
+                figure = ref.get("figures", {}).get(method, {}).get(f"d_min[{p['id']}]")
+                if figure is not None:
+                    paper[method] = figure["mean"] - radius
+            people.append(plots.MarginBar(f"{p['id']}\n{p['mood']}, R {radius} m", measured,
+                                          paper))
+        panels.append((experiment.get("title", ""), people))
+    if not panels:
+        return None
+    return plots.plot_margins(path, panels)
 
 
 def _scenario_paths(results: dict[str, Any], change: Callable[[str], str]) -> None:

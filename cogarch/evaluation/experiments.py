@@ -38,6 +38,10 @@ class ExperimentSpec:
         methods: navigation social modes compared.
         seeds: how many seeds (0 .. seeds-1).
         paper: whether the paper's findings are checked on it.
+        paper_table: the paper's table of this experiment (a key of
+            :data:`cogarch.evaluation.paper_tables.PAPER_TABLES`), shown beside the measured
+            numbers; None for an experiment the paper did not run.
+        paper_people: this scenario's person ids in the order of the paper's person 1, 2, ...
         description, notes: text for the report.
         start_jitter_xy, start_jitter_yaw: std of the robot's start pose perturbation per seed.
         goal_tolerance: how close counts as a visited waypoint in the metrics (m).
@@ -58,6 +62,8 @@ class ExperimentSpec:
     methods: tuple[str, ...] = METHODS
     seeds: int = 10
     paper: bool = False
+    paper_table: str | None = None
+    paper_people: tuple[str, ...] = ()
     description: str = ""
     notes: str = ""
     start_jitter_xy: float = 0.05
@@ -125,9 +131,11 @@ def load_experiments(path: str | Path = PAPER_EXPERIMENTS) -> dict[str, Experime
         loaded = load_scenario(scenario)
         if not loaded.goals:
             raise scenario_node.error(f"scenario {scenario.name} has no 'goals' to visit")
+        paper_table, paper_people = _read_paper_reference(sec, loaded)
         specs[name] = ExperimentSpec(
             name=name, title=sec.value("title", Located.text, name), scenario=scenario,
-            paper=sec.value("paper", Located.boolean, False),
+            paper=sec.value("paper", Located.boolean, False), paper_table=paper_table,
+            paper_people=paper_people,
             description=sec.value("description", Located.text, ""),
             notes=sec.value("notes", Located.text, ""), **values)
         sec.finish()
@@ -135,6 +143,36 @@ def load_experiments(path: str | Path = PAPER_EXPERIMENTS) -> dict[str, Experime
     if not specs:
         raise ConfigError("no experiments defined", file=str(path), key="experiments")
     return specs
+
+
+def _read_paper_reference(sec: Any, scenario: Any) -> tuple[str | None, tuple[str, ...]]:
+    """``paper_table`` and ``paper_people`` of one experiment, checked against the scenario.
+
+    Each listed person must exist in the scenario and have the mood of the paper's person
+    in that place, so that the paper's figures are never put beside the wrong person.
+    """
+    from cogarch.evaluation.paper_tables import PAPER_TABLES
+
+    if not sec.has("paper_table"):
+        if sec.has("paper_people"):
+            raise sec.get("paper_people").error("paper_people needs paper_table")
+        return None, ()
+    table_node = sec.get("paper_table")
+    table = PAPER_TABLES[table_node.choice(tuple(PAPER_TABLES))]
+    people_node = sec.get("paper_people")
+    ids = tuple(item.text() for item in people_node.items())
+    if len(ids) != len(table.moods):
+        raise people_node.error(f"{table.name} has {len(table.moods)} people "
+                                f"({', '.join(table.moods)}); got {len(ids)}")
+    moods = {p.id: p.mood for p in scenario.people}
+    for number, (pid, mood) in enumerate(zip(ids, table.moods), start=1):
+        if pid not in moods:
+            raise people_node.error(f"no person '{pid}' in the scenario; it has "
+                                    f"{', '.join(moods) or 'nobody'}")
+        if moods[pid] != mood:
+            raise people_node.error(f"the paper's person {number} is {mood}, but '{pid}' is "
+                                    f"{moods[pid]}")
+    return table.name, ids
 
 
 def _check_tracker_options(options: dict[str, float], node: Any) -> None:
@@ -368,11 +406,27 @@ def collect_results(specs: Sequence[ExperimentSpec], outcomes: Sequence[RunOutco
             }
         experiments[spec.name] = {
             "title": spec.title, "scenario": str(spec.scenario), "paper": spec.paper,
+            "paper_reference": paper_reference(spec),
             "description": spec.description, "notes": spec.notes, "people": people,
             "waypoints": [[g.pose[0], g.pose[1]] for g in scenario.goals],
             "waypoint_names": [g.name for g in scenario.goals],
             "start": list(scenario.robot_start[:2]), "methods": methods}
     return {"config": config, "experiments": experiments}
+
+
+def paper_reference(spec: ExperimentSpec) -> dict[str, Any] | None:
+    """The paper's figures for ``spec`` keyed by this scenario's metric names, or None."""
+    from cogarch.evaluation.paper_tables import PAPER_TABLES
+
+    if spec.paper_table is None:
+        return None
+    table = PAPER_TABLES[spec.paper_table]
+    rename = {f"d_min[{n}]": f"d_min[{pid}]" for n, pid in enumerate(spec.paper_people, start=1)}
+    return {"table": table.name, "caption": table.caption,
+            "people": {pid: n for n, pid in enumerate(spec.paper_people, start=1)},
+            "figures": {method: {rename.get(k, k): {"mean": mean, "std": std}
+                                 for k, (mean, std) in figures.items()}
+                        for method, figures in table.figures.items()}}
 
 
 def default_jobs() -> int:

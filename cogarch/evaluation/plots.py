@@ -164,3 +164,54 @@ def animate_run(out: str | Path, world_map: MapImage, robot_xy: np.ndarray, time
     animation.save(out, writer=PillowWriter(fps=fps))
     plt.close(fig)
     return out
+
+
+@dataclass(frozen=True)
+class MarginBar:
+    """One person's d_min - R per method: measured (mean, std) and the paper's mean."""
+
+    label: str
+    measured: Mapping[str, tuple[float, float]]
+    paper: Mapping[str, float]
+
+
+def plot_margins(out: str | Path, panels: Sequence[tuple[str, Sequence[MarginBar]]]) -> Path:
+    """How far outside (> 0) or inside (< 0) each personal zone the robot came, per method.
+
+    One panel per experiment, one group of bars per person; a bar is the mean d_min - R over
+    seeds with its std, a black diamond the paper's value where the paper reports one.
+    """
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 4.2), dpi=120,
+                             squeeze=False)
+    for ax, (title, people) in zip(axes[0], panels):
+        methods = [m for m in METHOD_STYLES if any(m in p.measured for p in people)]
+        width = 0.8 / max(len(methods), 1)
+        for i, method in enumerate(methods):
+            style = METHOD_STYLES[method]
+            xs = [k + (i - (len(methods) - 1) / 2) * width for k in range(len(people))]
+            means = [p.measured.get(method, (np.nan, 0.0))[0] for p in people]
+            stds = [p.measured.get(method, (np.nan, 0.0))[1] for p in people]
+            ax.bar(xs, means, width * 0.9, yerr=stds, capsize=2, color=style.get("color"),
+                   label=style.get("label", method), alpha=0.85)
+            paper = [(x, p.paper[method]) for x, p in zip(xs, people) if method in p.paper]
+            if paper:
+                ax.plot([x for x, _ in paper], [v for _, v in paper], "kD", ms=5,
+                        label="paper" if i == 0 else None)
+        ax.axhline(0.0, color="k", lw=0.8)
+        ax.set_xticks(range(len(people)), [p.label for p in people], fontsize=8)
+        ax.set_ylabel("d_min - R (m): < 0 inside the personal zone")
+        ax.set_title(title, fontsize=9)
+    seen: dict[str, Any] = {}
+    for ax in axes[0]:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            seen.setdefault(label, handle)
+    # One legend under the panels, where it hides no bar or marker.
+    fig.legend(list(seen.values()), list(seen.keys()), loc="lower center", ncol=len(seen),
+               fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out)
+    plt.close(fig)
+    return out

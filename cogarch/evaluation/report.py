@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
+from cogarch.evaluation.findings import METHOD_TITLES, Finding, paper_findings
 from cogarch.evaluation.metrics import PERSONAL_ZONE_RADIUS
+from cogarch.evaluation.paper_tables import COMPARABILITY, PAPER_TABLES
 
 #: Table column order and headings of the paper's metrics (per-person d_min columns are added).
 PAPER_COLUMNS = [("d_t", "d_t (m)"), ("tau", "tau (s)"), ("psi", "Psi (%)")]
@@ -20,7 +21,6 @@ EXTENDED_COLUMNS = [
     ("ttc_min", "min TTC (s)"), ("jerk", "jerk (m/s^3)"), ("hall_intimate", "Hall intimate (%)"),
     ("hall_personal", "Hall personal (%)"), ("hall_social", "Hall social (%)")]
 
-METHOD_TITLES = {"default": "ROS default", "lu_smart": "Lu & Smart", "mood": "mood-adaptive"}
 
 
 def summarise(values: Sequence[float | None]) -> dict[str, Any]:
@@ -68,75 +68,126 @@ def metrics_table(experiment: Mapping[str, Any], columns: Sequence[tuple[str, st
     return "\n".join(lines)
 
 
-@dataclass(frozen=True)
-class Finding:
-    """One of the paper's qualitative findings, checked against measured numbers."""
-
-    claim: str
-    reproduced: bool
-    measured: str
+def _stat_text(mean: float | None, std: float | None, digits: int = 2) -> str:
+    """``mean (std)``, or the mean alone for a figure without a spread (a ratio)."""
+    if mean is None or not math.isfinite(mean):
+        return "-"
+    return f"{mean:.{digits}f}" + ("" if std is None else f" ({std:.{digits}f})")
 
 
-def _values(experiment: Mapping[str, Any], method: str, key: str) -> list[float]:
-    stat = experiment["methods"].get(method, {}).get("metrics", {}).get(key)
-    if stat is None:
-        return []
-    return [v for v in stat["values"] if v is not None]
+def paper_comparison(experiment: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """Rows of the paper-vs-measured table: per metric (and person) and method.
 
-
-def paper_findings(experiment: Mapping[str, Any]) -> list[Finding]:
-    """Check the paper's findings on one experiment's measured numbers.
-
-    The claims (Ginés et al. 2019, Section 5): the mood-adaptive layer keeps Psi = 0 and
-    d_min >= each person's personal radius; the ROS default planner invades personal zones;
-    Lu & Smart's static layer invades a negative person's 1.6 m zone; the mood-adaptive path
-    is somewhat longer. A claim whose methods were not run is skipped.
+    Each row has ``metric``, ``person``, ``comparable`` (False for absolute d_t and tau, see
+    :data:`cogarch.evaluation.paper_tables.COMPARABILITY`) and per method ``paper`` and
+    ``ours`` (mean, std) and ``diff`` (ours - paper, None where not comparable). Margins
+    d_min - R and the d_t and tau ratios to ROS default are rows of their own.
     """
-    methods = experiment["methods"]
-    people = experiment["people"]
-    found: list[Finding] = []
-    if "mood" in methods:
-        psi = _values(experiment, "mood", "psi")
-        found.append(Finding("mood-adaptive keeps Psi = 0 (every seed)",
-                             bool(psi) and max(psi) <= 1e-9,
-                             f"Psi max over seeds {max(psi, default=float('nan')):.2f} %"))
-        for p in people:
-            radius = PERSONAL_ZONE_RADIUS[p["mood"]]
-            d = _values(experiment, "mood", f"d_min[{p['id']}]")
-            found.append(Finding(
-                f"mood-adaptive keeps d_min >= {radius} m from {p['id']} ({p['mood']})",
-                bool(d) and min(d) >= radius,
-                f"d_min min over seeds {min(d, default=float('nan')):.2f} m"))
-    if "default" in methods:
-        psi = _values(experiment, "default", "psi")
-        invaded = sum(v > 0 for v in psi)
-        found.append(Finding("ROS default invades personal zones (Psi > 0)",
-                             bool(psi) and float(np.mean(psi)) > 0,
-                             f"Psi mean {np.mean(psi) if psi else float('nan'):.2f} %, "
-                             f"> 0 in {invaded}/{len(psi)} seeds"))
-    if "lu_smart" in methods:
-        for p in people:
-            if p["mood"] != "negative":
-                continue
-            psi = _values(experiment, "lu_smart", f"psi_person[{p['id']}]")
-            d = _values(experiment, "lu_smart", f"d_min[{p['id']}]")
-            found.append(Finding(
-                f"Lu & Smart invades the 1.6 m zone of {p['id']} (negative)",
-                bool(d) and float(np.mean(d)) < PERSONAL_ZONE_RADIUS["negative"],
-                f"d_min mean {np.mean(d) if d else float('nan'):.2f} m, "
-                f"Psi({p['id']}) mean {np.mean(psi) if psi else float('nan'):.2f} %"))
-    if "mood" in methods:
-        mood_dt = _values(experiment, "mood", "d_t")
-        for other in ("default", "lu_smart"):
-            other_dt = _values(experiment, other, "d_t")
-            if not other_dt or not mood_dt:
-                continue
-            diff = float(np.mean(mood_dt) - np.mean(other_dt))
-            found.append(Finding(
-                f"mood-adaptive path is longer than {METHOD_TITLES[other]}'s",
-                diff > 0, f"d_t {np.mean(mood_dt):.2f} vs {np.mean(other_dt):.2f} m "
-                          f"({diff:+.2f} m, {100 * diff / np.mean(other_dt):+.1f} %)"))
-    return found
+    ref = experiment.get("paper_reference")
+    if not ref:
+        return []
+    figures = ref["figures"]
+    methods = [m for m in figures if m in experiment["methods"]] or list(figures)
+    radius = {p["id"]: PERSONAL_ZONE_RADIUS[p["mood"]] for p in experiment["people"]}
+
+    def ours(method: str, key: str) -> tuple[float | None, float | None]:
+        stat = experiment["methods"].get(method, {}).get("metrics", {}).get(key)
+        if not stat or stat.get("mean") is None:
+            return None, None
+        return float(stat["mean"]), float(stat["std"] or 0.0)
+
+    def row(metric: str, person: str | None, comparable: bool,
+            paper: Callable[[str], tuple[float, float] | None],
+            measured: Callable[[str], tuple[float | None, float | None]]) -> dict[str, Any]:
+        out: dict[str, Any] = {"metric": metric, "person": person, "comparable": comparable,
+                               "methods": {}}
+        for method in methods:
+            p = paper(method)
+            o = measured(method)
+            diff = (o[0] - p[0]) if comparable and p is not None and o[0] is not None else None
+            out["methods"][method] = {"paper": None if p is None else list(p),
+                                      "ours": None if o[0] is None else list(o), "diff": diff}
+        return out
+
+    def fig(method: str, key: str) -> tuple[float, float] | None:
+        f = figures.get(method, {}).get(key)
+        return None if f is None else (float(f["mean"]), float(f["std"]))
+
+    rows = []
+    for pid in ref["people"]:
+        key = f"d_min[{pid}]"
+        rows.append(row("d_min (m)", pid, True, lambda m, k=key: fig(m, k),
+                        lambda m, k=key: ours(m, k)))
+    for pid in ref["people"]:
+        key, r = f"d_min[{pid}]", radius[pid]
+
+        def paper_margin(m: str, k: str = key, r: float = r) -> tuple[float, float] | None:
+            f = fig(m, k)
+            return None if f is None else (f[0] - r, f[1])
+
+        def our_margin(m: str, k: str = key, r: float = r) -> tuple[float | None, float | None]:
+            mean, std = ours(m, k)
+            return (None, None) if mean is None else (mean - r, std)
+
+        rows.append(row(f"d_min - R (m), R {r} m", pid, True, paper_margin, our_margin))
+    rows.append(row("Psi (%)", None, True, lambda m: fig(m, "psi"), lambda m: ours(m, "psi")))
+    for key, unit in (("d_t", "m"), ("tau", "s")):
+        def paper_ratio(m: str, key: str = key) -> tuple[float, float] | None:
+            a, b = fig(m, key), fig("default", key)
+            return None if a is None or b is None or not b[0] else (a[0] / b[0], None)
+
+        def our_ratio(m: str, key: str = key) -> tuple[float | None, float | None]:
+            a, b = ours(m, key)[0], ours("default", key)[0]
+            return (None, None) if a is None or not b else (a / b, None)
+
+        rows.append(row(f"{key} / ROS default's {key}", None, True, paper_ratio, our_ratio))
+        rows.append(row(f"{key} ({unit}, absolute)", None, False,
+                        lambda m, k=key: fig(m, k), lambda m, k=key: ours(m, k)))
+    return rows
+
+
+def paper_comparison_table(experiment: Mapping[str, Any]) -> str:
+    """The paper's figures beside the measured ones (Markdown), one column group per method."""
+    rows = paper_comparison(experiment)
+    if not rows:
+        return ""
+    methods = list(rows[0]["methods"])
+    head = "| metric | person | " + " | ".join(
+        f"{METHOD_TITLES.get(m, m)}: paper | ours | diff" for m in methods) + " |"
+    lines = [head, "|---|---|" + "---|---|---|" * len(methods)]
+    for r in rows:
+        cells = []
+        for m in methods:
+            c = r["methods"][m]
+            paper = _stat_text(*c["paper"]) if c["paper"] else "-"
+            mine = _stat_text(*c["ours"]) if c["ours"] else "-"
+            diff = "n/c" if not r["comparable"] else (
+                "-" if c["diff"] is None else f"{c['diff']:+.2f}")
+            cells += [paper, mine, diff]
+        lines.append(f"| {r['metric']} | {r['person'] or ''} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def findings_table(findings: Sequence[Finding]) -> list[str]:
+    """The findings as Markdown lines: claim, what the paper reports, measured, verdict."""
+    lines = ["### The paper's claims (Section 5.1), measured", "",
+             "| claim | paper | measured | reproduced |", "|---|---|---|---|"]
+    lines += [f"| {f.claim} | {f.paper or '-'} | {f.measured} | {f.verdict} |" for f in findings]
+    return lines + [""]
+
+
+def findings_verdict(findings: Sequence[Finding]) -> str:
+    """One line: how many claims hold, which do not, and which were not run."""
+    judged = [f for f in findings if f.reproduced is not None]
+    held = [f for f in judged if f.reproduced]
+    failed = [f for f in judged if not f.reproduced]
+    text = f"**The paper's claims: {len(held)} of {len(judged)} reproduced"
+    not_run = len(findings) - len(judged)
+    text += f" ({not_run} not run)**" if not_run else ".**"
+    if failed:
+        text += " Not reproduced: " + "; ".join(
+            f"{f.experiment}: {f.claim} ({f.measured})" for f in failed) + "."
+    return text
 
 
 def experiment_section(name: str, experiment: Mapping[str, Any], check_paper: bool) -> str:
@@ -160,13 +211,14 @@ def experiment_section(name: str, experiment: Mapping[str, Any], check_paper: bo
         lines += ["Runs that did not reach every waypoint: " + "; ".join(
             f"{METHOD_TITLES.get(m, m)} seed {r['seed']} ({r.get('reason', '')})"
             for m, r in failures), ""]
+    if experiment.get("paper_reference"):
+        ref = experiment["paper_reference"]
+        lines += [f"### Beside the paper ({PAPER_TABLES[ref['table']].caption})", "",
+                  "The paper's mean (std) next to ours and ours minus the paper's; n/c: not "
+                  "comparable in absolute terms (see the top of this report).", "",
+                  paper_comparison_table(experiment), ""]
     if check_paper:
-        findings = paper_findings(experiment)
-        lines += ["### The paper's findings, measured", "",
-                  "| claim | measured | reproduced |", "|---|---|---|"]
-        lines += [f"| {f.claim} | {f.measured} | {'yes' if f.reproduced else '**NO**'} |"
-                  for f in findings]
-        lines.append("")
+        lines += findings_table(paper_findings(name, experiment))
     if experiment.get("notes"):
         lines += ["### Notes", "", experiment["notes"].strip(), ""]
     return "\n".join(lines)
@@ -182,15 +234,19 @@ SETUP_DIFFERENCES = """\
   visible; the people tracker and the three costmap layers run unchanged in the loop.
 - **Reconstructed geometry.** The paper gives its experiments' layout only as figures of its own
   lab; here a 10 m x 10 m room with waypoints 1 -> 2 -> 3 and people standing 0.45-0.5 m from the
-  straight legs is used (examples/paper_experiments/). Absolute d_t, tau and d_min therefore
-  cannot be compared with the paper's tables; only its qualitative findings are checked, and
-  they are judged from the measured numbers below, never assumed.
+  straight legs is used (examples/paper_experiments/). Each claim of the paper is judged from
+  the measured numbers below, never assumed, and the paper's own figures stand beside ours.
 - **Seeds.** Each method runs on N seeds (people-sensor noise and misses, start pose jitter of
-  5 cm / 0.05 rad); the paper reports single runs.
+  5 cm / 0.05 rad); the paper's tables give the mean (std) over its own repeated runs, ours
+  the mean (std) over seeds.
 - **People memory.** The camera cannot see a person the robot is turning away from; the
   people tracker counts a miss only while a person should be in the camera's view, so people
   out of view are remembered (up to 30 s, their velocity decaying to zero); see docs/people.md.
 """
+
+
+#: What compares with the paper's tables and what does not.
+COMPARING = "### What compares with the paper's numbers\n\n" + COMPARABILITY
 
 
 def markdown_report(results: Mapping[str, Any]) -> str:
@@ -201,13 +257,12 @@ def markdown_report(results: Mapping[str, Any]) -> str:
         lines += ["Run: " + ", ".join(f"{k} = {v}" for k, v in config.items()), ""]
     if any(e.get("paper") for e in results["experiments"].values()):
         lines += [SETUP_DIFFERENCES]
-    findings = [(name, f) for name, e in results["experiments"].items() if e.get("paper")
-                for f in paper_findings(e)]
+    if any(e.get("paper_reference") for e in results["experiments"].values()):
+        lines += [COMPARING]
+    findings = [f for name, e in results["experiments"].items() if e.get("paper")
+                for f in paper_findings(name, e)]
     if findings:
-        missed = [(n, f) for n, f in findings if not f.reproduced]
-        lines += [f"**The paper's findings: {len(findings) - len(missed)} of {len(findings)} "
-                  f"checks reproduced.**" + ("" if not missed else " Not reproduced: " + "; ".join(
-                      f"{n}: {f.claim} ({f.measured})" for n, f in missed)), ""]
+        lines += [findings_verdict(findings), ""]
     for name, experiment in results["experiments"].items():
         lines.append(experiment_section(name, experiment, experiment.get("paper", False)))
     return "\n".join(lines)

@@ -18,6 +18,8 @@ experiments:
     title: "Experiment 1: two neutral people, waypoints 1 -> 2 -> 3"
     scenario: exp1_two_neutral.yaml
     paper: true
+    paper_table: table_1            # the paper's figures, shown beside the measured ones
+    paper_people: [person_1, person_2]
     description: >
       Two people of neutral mood (personal radius 0.9 m) stand 0.45 m from the straight lines
       between the waypoints, facing the approaching robot. Robot speed 0.3 m/s.
@@ -34,6 +36,8 @@ experiments:
     title: "Experiment 2: negative, positive and neutral people"
     scenario: exp2_three_moods.yaml
     paper: true
+    paper_table: table_2            # the paper's person 1 negative, 2 positive, 3 neutral
+    paper_people: [negative_person, positive_person, neutral_person]
     description: >
       A negative (1.6 m), a positive (0.6 m) and a neutral (0.9 m) person stand 0.45-0.5 m from
       the route, facing the approaching robot so that their faces (and moods) can be read.
