@@ -11,6 +11,7 @@ from numba import njit
 from cogarch.proxemics import PERSONAL_ZONE_RADIUS
 from cogarch.sim.dialogue_behaviour import DialogueBehaviour
 from cogarch.sim.floor_plan import FloorPlan
+from cogarch.sim.reactions import Reacting
 
 
 #: How a person moves.
@@ -36,6 +37,7 @@ class SimPerson:
         group: the F-formation group id, or None.
         anchor: where a static person stands (they return there after being pushed).
         dialogue: scripted dialogue behaviour.
+        reacting: how they react to the robot coming near (cogarch/sim/reactions.py).
     """
 
     id: str
@@ -55,6 +57,7 @@ class SimPerson:
     group: str | None = None
     anchor: tuple[float, float] | None = None
     dialogue: DialogueBehaviour = field(default_factory=DialogueBehaviour)
+    reacting: Reacting = field(default_factory=Reacting)
     waypoint_index: int = 0
     wait_until: float = 0.0
 
@@ -81,6 +84,8 @@ class SimPerson:
 
     def target(self, now: float) -> tuple[float, float] | None:
         """Where the person is heading now, or None when they should stand still."""
+        if self.reacting.active:
+            return self.reacting.target
         if self.behaviour == "walk" and self.waypoints:
             if now < self.wait_until:
                 return None
@@ -159,7 +164,8 @@ class SocialForceModel:
                desired_vel: np.ndarray, plan: FloorPlan, others_pos: np.ndarray,
                others_vel: np.ndarray, others_radius: np.ndarray,
                walls: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
-               wall_weight: np.ndarray | float = 1.0) -> np.ndarray:
+               wall_weight: np.ndarray | float = 1.0,
+               ignores_robot: np.ndarray | None = None) -> np.ndarray:
         """Total force (acceleration, m/s^2) on each of the N people.
 
         Points and vectors are complex numbers (x + iy): a rotation by 90 degrees is a
@@ -175,11 +181,16 @@ class SocialForceModel:
             walls: ``plan.wall_lookup`` at ``pos`` when the caller has it already.
             wall_weight: (N,) or scalar factor on the wall repulsion (0 for people standing
                 where the scenario put them: a wall beside them does not push them away).
+            ignores_robot: (N,) bool, people who leave the robot (the last of the others,
+                when there are N + 1) out of their interaction: HuNavSim's impassive people.
         """
         p = self.params
         clearance, wx, wy = walls if walls is not None else plan.wall_lookup(pos.real, pos.imag)
         n = len(pos)
         weight = np.broadcast_to(np.asarray(wall_weight, dtype=np.float64), (n,))
+        robot_index = n if ignores_robot is not None and len(others_pos) > n else -1
+        ignores = np.zeros(n, dtype=np.bool_) if robot_index < 0 else \
+            np.ascontiguousarray(ignores_robot, dtype=np.bool_)
         # Compiled: with a handful of people every numpy call here cost more than its maths.
         return _social_forces(
             np.ascontiguousarray(pos, dtype=np.complex128),
@@ -191,7 +202,8 @@ class SocialForceModel:
             np.ascontiguousarray(others_radius, dtype=np.float64),
             np.ascontiguousarray(clearance, dtype=np.float64),
             np.ascontiguousarray(wx, dtype=np.float64), np.ascontiguousarray(wy, dtype=np.float64),
-            np.ascontiguousarray(weight), p.desired / p.relaxation_time, p.obstacle,
+            np.ascontiguousarray(weight), ignores, robot_index,
+            p.desired / p.relaxation_time, p.obstacle,
             p.obstacle_sigma, p.social, p.lambda_importance, p.gamma, p.n, p.n_prime,
             p.body_repulsion, p.body_range)
 
@@ -205,7 +217,12 @@ class SocialForceModel:
                 continue
             dx, dy = target[0] - person.x, target[1] - person.y
             d = math.hypot(dx, dy)
-            if person.behaviour == "walk":
+            if person.reacting.active:
+                # A reaction's target: go there at its speed and stop without overshoot.
+                if d < 0.05:
+                    continue
+                speed = min(person.reacting.speed or person.speed, d / p.relaxation_time)
+            elif person.behaviour == "walk":
                 if d < p.arrival_distance:
                     person.advance_waypoint(now)
                     target = person.target(now)
@@ -252,8 +269,10 @@ class SocialForceModel:
         desired = self.desired_velocities(people, now)
         walls = plan.wall_lookup(pos.real, pos.imag)
         walking = np.array([q.behaviour == "walk" for q in people], dtype=float)
+        ignores = np.array([q.reacting.ignores_robot for q in people], dtype=np.bool_) \
+            if robot is not None else None
         force = self.forces(pos, vel, radius, desired, plan, others_pos, others_vel, others_radius,
-                            walls, walking)
+                            walls, walking, ignores_robot=ignores)
         new_vel, moving_speed = _integrate(vel, force, max_speed, dt)
         new_pos = self._separate(pos + new_vel * dt, radius, robot)
         # Never step deeper into a wall: stay put (and stop) rather than tunnel.
@@ -288,7 +307,8 @@ class SocialForceModel:
 def _social_forces(pos: np.ndarray, vel: np.ndarray, radius: np.ndarray, desired_vel: np.ndarray,
                    others_pos: np.ndarray, others_vel: np.ndarray, others_radius: np.ndarray,
                    clearance: np.ndarray, wall_x: np.ndarray, wall_y: np.ndarray,
-                   wall_weight: np.ndarray, pull: float, obstacle: float, obstacle_sigma: float,
+                   wall_weight: np.ndarray, ignores_robot: np.ndarray, robot_index: int,
+                   pull: float, obstacle: float, obstacle_sigma: float,
                    social: float, lambda_importance: float, gamma: float, n_side: float,
                    n_prime: float, body_repulsion: float,
                    body_range: float) -> np.ndarray:  # pragma: no cover - compiled
@@ -306,7 +326,7 @@ def _social_forces(pos: np.ndarray, vel: np.ndarray, radius: np.ndarray, desired
         # Interaction with the other agents (Moussaid et al. 2009, as in lightsfm).
         pair_sum = 0j
         for j in range(len(others_pos)):
-            if j == i:
+            if j == i or (j == robot_index and ignores_robot[i]):
                 continue
             diff = others_pos[j] - z
             # sqrt rather than abs(): hypot's overflow care costs more than the rest of a pair.

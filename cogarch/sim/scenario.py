@@ -8,6 +8,7 @@ from pathlib import Path
 
 from cogarch.errors import ConfigError
 from cogarch.sim.dialogue_behaviour import DEFAULT_REPLIES, INTENTS, DialogueBehaviour
+from cogarch.sim.reactions import REACTION_MODES, REACTIONS, ReactionParams
 from cogarch.sim.floor_plan import Box, Wall
 from cogarch.sim.laser import LaserSpec
 from cogarch.sim.people import BEHAVIOURS, SocialForceParams
@@ -54,6 +55,8 @@ class PersonSpec:
     radius: float = 0.25
     group: str | None = None
     dialogue: DialogueBehaviour = field(default_factory=DialogueBehaviour)
+    reaction: str | None = None
+    reaction_params: ReactionParams = field(default_factory=ReactionParams)
 
 
 @dataclass(frozen=True)
@@ -141,6 +144,7 @@ class Scenario:
     seed: int = 0
     rate_hz: float = 20.0
     duration: float | None = None
+    reactions: str = "off"
     source: Path | None = None
     locations: dict[str, tuple[str, int | None]] = field(default_factory=dict, compare=False)
 
@@ -150,7 +154,8 @@ class Scenario:
 
 
 TOP_LEVEL_KEYS = ("name", "map", "robot", "laser", "people_sensor", "waypoints", "people",
-                  "groups", "doors", "elevator", "goals", "social_force", "seed", "simulation")
+                  "groups", "doors", "elevator", "goals", "social_force", "seed", "simulation",
+                  "reactions")
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -228,6 +233,7 @@ def _read(root: Located, path: Path | None) -> Scenario:
             else:
                 goals.append(Goal(f"goal_{i}", _pose(item, waypoints)))
     social = _read_social_force(doc.get("social_force", None))
+    reactions = doc.value("reactions", lambda n: n.choice(REACTION_MODES), "off")
     seed = doc.value("seed", lambda n: n.integer(minimum=0), 0)
     rate_hz, duration = 20.0, None
     sim_node = doc.get("simulation", None)
@@ -241,7 +247,8 @@ def _read(root: Located, path: Path | None) -> Scenario:
                         robot=robot, laser=laser, people_sensor=sensor, waypoints=waypoints,
                         people=tuple(people), groups=tuple(groups), doors=tuple(doors),
                         elevator=elevator, goals=tuple(goals), social_force=social, seed=seed,
-                        rate_hz=rate_hz, duration=duration, source=path, locations=locations)
+                        rate_hz=rate_hz, duration=duration, reactions=reactions, source=path,
+                        locations=locations)
     if elevator is not None:
         if robot_floor not in elevator.floors:
             raise ConfigError(f"the robot starts on floor {robot_floor}, which the elevator "
@@ -450,9 +457,23 @@ def _read_person(sec: Section, waypoints: dict[str, Pose], *, group: str | None 
         wait=sec.value("wait", _non_negative, 0.0),
         speed=sec.value("speed", _positive, 1.0),
         radius=sec.value("radius", _positive, 0.25),
-        group=group, dialogue=_read_dialogue(sec))
+        group=group, dialogue=_read_dialogue(sec),
+        reaction=sec.value("reaction", lambda n: n.choice(REACTIONS), None),
+        reaction_params=_read_reaction_params(sec.get("reaction_params", None)))
     sec.finish()
     return spec
+
+
+def _read_reaction_params(node: Located | None) -> ReactionParams:
+    d = ReactionParams()
+    if node is None:
+        return d
+    sec = node.section()
+    values = {name: sec.value(name, _non_negative if name == "cooldown" else _positive,
+                              getattr(d, name))
+              for name in ReactionParams.__dataclass_fields__}
+    sec.finish()
+    return ReactionParams(**values)
 
 
 def _read_group(sec: Section, waypoints: dict[str, Pose]) -> tuple[GroupSpec, list[PersonSpec]]:

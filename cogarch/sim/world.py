@@ -16,6 +16,7 @@ from cogarch.sim.elevator import Elevator, ElevatorEvent
 from cogarch.sim.floor_plan import FloorPlan
 from cogarch.sim.laser import Laser
 from cogarch.sim.people import SimPerson, SocialForceModel
+from cogarch.sim.reactions import Reacting, ReactionEvent, reaction_for
 from cogarch.sim.people_sensor import PeopleSensor
 from cogarch.sim.robot import SimRobot
 from cogarch.sim.scenario import Scenario
@@ -87,7 +88,8 @@ class World:
         self.floor_plan, self._source_map = _build_floor_plan(scenario)
         self.robot = SimRobot(scenario.robot, scenario.robot_start, scenario.robot_floor,
                               np.random.default_rng(odometry))
-        self.people: list[SimPerson] = [_make_person(spec) for spec in scenario.people]
+        self.people: list[SimPerson] = [_make_person(spec, scenario.reactions)
+                                        for spec in scenario.people]
         self.people_by_id = {p.id: p for p in self.people}
         self.doors: dict[str, Door] = {
             d.id: Door(d.id, d.segment, d.thickness, d.floor, d.state, d.cycle_time,
@@ -108,6 +110,8 @@ class World:
         self.record_history = record_history
         self.history: list[WorldSnapshot] = []
         self.elevator_events: list[ElevatorEvent] = []
+        #: Every reaction a person started towards the robot, in order.
+        self.reaction_events: list[ReactionEvent] = []
         self._door_masks: dict[str, np.ndarray] = {}
         self._plans: dict[tuple[int, frozenset[str]], FloorPlan] = {}
         self._contacts: set[str] = set()
@@ -197,6 +201,7 @@ class World:
         self._step_robot(dt)
         floors = sorted({p.floor for p in self.people})
         robot = self.robot
+        self._update_reactions()
         for floor in floors:
             group = [p for p in self.people if p.floor == floor]
             robot_state = None
@@ -204,10 +209,32 @@ class World:
                 vx, vy = robot.velocity
                 robot_state = (robot.x, robot.y, vx, vy, robot.radius)
             self.social_force.step(group, self.plan(floor), dt, self.time, robot_state)
+        for person in self.people:
+            if person.reacting.face_robot and person.floor == robot.floor:
+                person.yaw = math.atan2(robot.y - person.y, robot.x - person.x)
         self._count_contacts()
         self.conversation.step()
         if self.record_history:
             self._record()
+
+    def _update_reactions(self) -> None:
+        """Start, steer or end each person's reaction to the robot (cogarch/sim/reactions.py)."""
+        robot = self.robot
+        for person in self.people:
+            reacting = person.reacting
+            if reacting.reaction in ("regular", "impassive"):
+                continue
+            was_active = reacting.active
+            pose = (robot.x, robot.y, robot.yaw) if person.floor == robot.floor else None
+            started = reacting.update(person.x, person.y, self.time, pose)
+            if started is not None:
+                self.reaction_events.append(ReactionEvent(
+                    self.time, person.id, started,
+                    math.hypot(person.x - robot.x, person.y - robot.y)))
+            if was_active and not reacting.active and reacting.reaction == "scared" \
+                    and person.behaviour == "static":
+                # Someone who stepped back stays there instead of walking back at the robot.
+                person.anchor = (person.x, person.y)
 
     def _step_doors(self, dt: float) -> None:
         # Whether a doorway is clear only matters to a door that is open (it may not close).
@@ -448,14 +475,16 @@ def _point_segment_distance(px: float, py: float, x1: float, y1: float, x2: floa
     return math.hypot(px - (x1 + t * dx), py - (y1 + t * dy))
 
 
-def _make_person(spec: object) -> SimPerson:
+def _make_person(spec: object, reactions: str = "off") -> SimPerson:
     from cogarch.sim.scenario import PersonSpec
 
     assert isinstance(spec, PersonSpec)
     return SimPerson(id=spec.id, x=spec.pose[0], y=spec.pose[1], yaw=spec.pose[2], mood=spec.mood,
                      floor=spec.floor, behaviour=spec.behaviour, waypoints=list(spec.waypoints),
                      loop=spec.loop, wait=spec.wait, speed=spec.speed, radius=spec.radius,
-                     group=spec.group, dialogue=spec.dialogue)
+                     group=spec.group, dialogue=spec.dialogue,
+                     reacting=Reacting(reaction_for(reactions, spec.mood, spec.reaction),
+                                       spec.reaction_params))
 
 
 def _build_floor_plan(scenario: Scenario) -> tuple[FloorPlan, OccupancyMap | None]:
