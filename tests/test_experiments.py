@@ -120,8 +120,8 @@ def test_bad_experiment_files_name_the_key(tmp_path: Path, small_room: Path, tex
 
 
 def test_cli_rejects_unknown_experiment_and_method(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["experiment", "paper", "--exp", "3"]) == 2
-    assert "unknown experiment '3'" in capsys.readouterr().err
+    assert main(["experiment", "paper", "--exp", "4"]) == 2
+    assert "unknown experiment '4'" in capsys.readouterr().err
     assert main(["experiment", "paper", "--methods", "mod"]) == 2
     assert "did you mean 'mood'" in capsys.readouterr().err
 

@@ -157,3 +157,29 @@ def test_zone_time_does_not_depend_on_the_sampling_rate() -> None:
     fine = m.personal_space_intrusion(straight(-5.0, 5.0, n=10001), [person])
     assert coarse == pytest.approx(fine, abs=1e-9)
     assert coarse == pytest.approx(100 * 2 * math.sqrt(1.6 ** 2 - 1) / 10, abs=1e-9)
+
+
+# ------------------------------------------------------------- beyond the paper (HuNavSim)
+def test_hunavsim_metrics_on_a_hand_built_run() -> None:
+    from cogarch.evaluation.metrics import (
+        PersonTrack, Trajectory, evaluate_run, path_length_ratio, social_force_on_agents,
+        time_not_moving)
+
+    # 10 s along y = 0 at 1 m/s, then 5 s standing still at x = 10.
+    t = np.concatenate([np.linspace(0, 10, 101), np.linspace(10.1, 15, 50)])
+    x = np.minimum(t, 10.0)
+    robot = Trajectory(t, x, np.zeros_like(t), np.zeros_like(t))
+    assert time_not_moving(robot) == pytest.approx(5.0, abs=1e-6)
+    assert path_length_ratio(robot, [(10.0, 0.0)]) == pytest.approx(1.0)
+    assert path_length_ratio(robot, [(5.0, 5.0), (10.0, 0.0)]) == pytest.approx(
+        10.0 / (2 * np.hypot(5, 5)))
+    near = PersonTrack.standing("near", 5.0, 1.0)
+    far = PersonTrack.standing("far", 5.0, 4.0)
+    # The robot pushes on whoever it passes closer to, harder.
+    assert social_force_on_agents(robot, [near]) > 3 * social_force_on_agents(robot, [far]) > 0
+    flat = evaluate_run(robot, [near, far], 0.3, [(10.0, 0.0)], 0.3).flat()
+    assert flat["minimum_distance_to_people"] == pytest.approx(1.0 - 0.3 - 0.25, abs=1e-6)
+    assert flat["time_to_reach_goal"] == pytest.approx(15.0)
+    # Exclusive bands add up to the nested social-zone time.
+    bands = [flat[f"{z}_space_intrusions"] for z in ("intimate", "personal", "social")]
+    assert sum(bands) == pytest.approx(flat["hall_social"])

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 #: ``--exp`` shorthands for the paper's experiments.
-EXPERIMENT_ALIASES = {"1": "exp1", "2": "exp2"}
+EXPERIMENT_ALIASES = {"1": "exp1", "2": "exp2", "3": "exp3"}
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -24,7 +24,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     paper = sub.add_parser("paper", help="experiments 1 and 2 of Ginés et al. 2019 and the "
                                          "walking-people and group variants")
     paper.add_argument("--exp", default="all",
-                       help="1, 2, an experiment name (walking, group), 'paper' (1 and 2) or "
+                       help="1, 2, 3, an experiment name (walking, group), 'paper' (1 and 2) or "
                             "'all' (default); comma-separated for several")
     paper.add_argument("--seeds", type=int, default=None,
                        help="seeds per method (default: the experiments file's, 10)")
@@ -82,7 +82,7 @@ def _select(specs: dict[str, Any], which: str) -> list[Any]:
         else:
             name = EXPERIMENT_ALIASES.get(part, part)
             if name not in specs:
-                known = ["1", "2", "paper", "all", *specs]
+                known = [*EXPERIMENT_ALIASES, "paper", "all", *specs]
                 raise ConfigError(f"unknown experiment {part!r}{closest(part, known)}; expected "
                                   f"one of {', '.join(known)}", key="--exp")
             names.append(name)

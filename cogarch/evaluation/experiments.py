@@ -42,6 +42,8 @@ class ExperimentSpec:
             :data:`cogarch.evaluation.paper_tables.PAPER_TABLES`), shown beside the measured
             numbers; None for an experiment the paper did not run.
         paper_people: this scenario's person ids in the order of the paper's person 1, 2, ...
+        baseline: another experiment on the same route; the report gives the time each
+            method loses against it (e.g. to people reacting to the robot).
         description, notes: text for the report.
         start_jitter_xy, start_jitter_yaw: std of the robot's start pose perturbation per seed.
         goal_tolerance: how close counts as a visited waypoint in the metrics (m).
@@ -64,6 +66,7 @@ class ExperimentSpec:
     paper: bool = False
     paper_table: str | None = None
     paper_people: tuple[str, ...] = ()
+    baseline: str | None = None
     description: str = ""
     notes: str = ""
     start_jitter_xy: float = 0.05
@@ -135,13 +138,18 @@ def load_experiments(path: str | Path = PAPER_EXPERIMENTS) -> dict[str, Experime
         specs[name] = ExperimentSpec(
             name=name, title=sec.value("title", Located.text, name), scenario=scenario,
             paper=sec.value("paper", Located.boolean, False), paper_table=paper_table,
-            paper_people=paper_people,
+            paper_people=paper_people, baseline=sec.value("baseline", Located.text, None),
             description=sec.value("description", Located.text, ""),
             notes=sec.value("notes", Located.text, ""), **values)
         sec.finish()
     doc.finish()
     if not specs:
         raise ConfigError("no experiments defined", file=str(path), key="experiments")
+    for name, spec in specs.items():
+        if spec.baseline is not None and spec.baseline not in specs:
+            raise ConfigError(f"unknown baseline experiment '{spec.baseline}'; known: "
+                              f"{', '.join(specs)}", file=str(path),
+                              key=f"experiments.{name}.baseline")
     return specs
 
 
@@ -282,8 +290,25 @@ def run_once(task: RunTask) -> RunOutcome:
     outcome.metrics = evaluate_outcome(outcome, world.robot.radius,
                                        {p.id: p.radius for p in world.people},
                                        [(g.pose[0], g.pose[1]) for g in scenario.goals])
+    outcome.metrics.update(reaction_counts(world.reaction_events,
+                                           scenario.reactions != "off" or any(
+                                               p.reaction is not None for p in scenario.people)))
     outcome.wall_time = time.perf_counter() - started
     return outcome
+
+
+def reaction_counts(events: Sequence[Any], reacting: bool) -> dict[str, float]:
+    """How often the robot made people react: scared, blocking (threatening) and in all.
+
+    Nothing when nobody in the scenario reacts, so experiments without reactions keep their
+    columns.
+    """
+    if not reacting:
+        return {}
+    kinds = [e.reaction for e in events]
+    return {"reactions_scared": float(kinds.count("scared")),
+            "reactions_blocking": float(kinds.count("threatening")),
+            "reactions_total": float(len(kinds))}
 
 
 def run_safely(task: RunTask) -> RunOutcome:
@@ -406,7 +431,8 @@ def collect_results(specs: Sequence[ExperimentSpec], outcomes: Sequence[RunOutco
             }
         experiments[spec.name] = {
             "title": spec.title, "scenario": str(spec.scenario), "paper": spec.paper,
-            "paper_reference": paper_reference(spec),
+            "paper_reference": paper_reference(spec), "baseline": spec.baseline,
+            "reactions": scenario.reactions,
             "description": spec.description, "notes": spec.notes, "people": people,
             "waypoints": [[g.pose[0], g.pose[1]] for g in scenario.goals],
             "waypoint_names": [g.name for g in scenario.goals],

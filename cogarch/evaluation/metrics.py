@@ -313,6 +313,84 @@ def min_time_to_collision(robot: Trajectory, people: Sequence[PersonTrack],
     return float(min(np.min(time_to_collision(robot, p, robot_radius)) for p in people))
 
 
+# ------------------------------------------------------------- beyond the paper (HuNavSim)
+#: Below this speed (m/s) the robot counts as not moving (HuNavSim's time_not_moving).
+STILL_SPEED = 0.01
+
+
+def shortest_route_length(start: tuple[float, float],
+                          waypoints: Sequence[tuple[float, float]]) -> float:
+    """Length of the straight legs start -> waypoint 1 -> ... (m): the shortest route when no
+    wall stands between consecutive waypoints, as in the paper's experiments' room."""
+    points = np.array([start, *waypoints], dtype=float)
+    return float(np.sum(np.hypot(*np.diff(points, axis=0).T))) if len(points) > 1 else 0.0
+
+
+def path_length_ratio(robot: Trajectory, waypoints: Sequence[tuple[float, float]]) -> float:
+    """SocNavBench's path_length_ratio: d_t over the shortest route through the waypoints."""
+    shortest = shortest_route_length((float(robot.x[0]), float(robot.y[0])), waypoints)
+    return path_length(robot) / shortest if shortest > 0 else math.nan
+
+
+def closest_person_distances(robot: Trajectory, people: Sequence[PersonTrack],
+                             robot_radius: float) -> np.ndarray:
+    """At each robot sample, the surface gap to the closest person (m; inf with nobody)."""
+    if not people:
+        return np.full(len(robot), np.inf)
+    return np.min([surface_distances(robot, p, robot_radius) for p in people], axis=0)
+
+
+def time_not_moving(robot: Trajectory, still_speed: float = STILL_SPEED) -> float:
+    """HuNavSim's time_not_moving: seconds spent below ``still_speed`` (interval midpoints)."""
+    if len(robot) < 2:
+        return 0.0
+    dt = np.diff(robot.t)
+    speed = np.hypot(np.diff(robot.x), np.diff(robot.y)) / dt
+    return float(np.sum(dt[speed < still_speed]))
+
+
+def hall_band_intrusion(hall: Mapping[str, float]) -> dict[str, float]:
+    """HuNavSim's exclusive bands from the nested Hall percentages (intimate, then personal
+    beyond intimate, then social beyond personal)."""
+    return {"intimate_space_intrusions": hall.get("intimate", 0.0),
+            "personal_space_intrusions": hall.get("personal", 0.0) - hall.get("intimate", 0.0),
+            "social_space_intrusions": hall.get("social", 0.0) - hall.get("personal", 0.0)}
+
+
+def social_force_on_agents(robot: Trajectory, people: Sequence[PersonTrack],
+                           social: float = 2.1, lambda_importance: float = 2.0,
+                           gamma: float = 0.35, n: float = 2.0, n_prime: float = 3.0) -> float:
+    """The robot's effect on people: the social force it exerts on them, summed over people
+    and integrated over time (m/s; HuNavSim's social_force_on_agents, with its model's
+    weights: Moussaid et al. 2009's interaction term, the robot as the other agent)."""
+    if len(robot) < 2 or not people:
+        return 0.0
+    rv = _velocities(robot.t, robot.x, robot.y)
+    mid_dt = np.gradient(robot.t)
+    total = 0.0
+    for person in people:
+        pp = person.positions_at(robot.t)
+        if len(person.t) > 1:
+            pv = _velocities(person.t, person.x, person.y)
+            pv = np.column_stack([np.interp(robot.t, person.t, pv[:, 0]),
+                                  np.interp(robot.t, person.t, pv[:, 1])])
+        else:
+            pv = np.zeros_like(pp)
+        diff = robot.xy - pp                      # from the person to the robot
+        dist = np.maximum(np.hypot(diff[:, 0], diff[:, 1]), 1e-9)
+        e = diff / dist[:, None]
+        inter = lambda_importance * (pv - rv) + e
+        inter_len = np.maximum(np.hypot(inter[:, 0], inter[:, 1]), 1e-9)
+        t_dir = inter / inter_len[:, None]
+        theta = np.arctan2(t_dir[:, 0] * e[:, 1] - t_dir[:, 1] * e[:, 0],
+                           np.sum(t_dir * e, axis=1))
+        b = gamma * inter_len
+        f_v = np.exp(-dist / b - (n_prime * b * theta) ** 2)
+        f_a = np.exp(-dist / b - (n * b * theta) ** 2)
+        total += float(np.sum(social * np.hypot(f_v, f_a) * mid_dt))
+    return total
+
+
 # ------------------------------------------------------------------------------ one run
 @dataclass
 class RunMetrics:
@@ -330,13 +408,24 @@ class RunMetrics:
     d_min_surface: dict[str, float] = field(default_factory=dict)
     psi_person: dict[str, float] = field(default_factory=dict)
     hall: dict[str, float] = field(default_factory=dict)
+    path_length_ratio: float = math.nan
+    avg_closest_person: float = math.inf
+    minimum_distance_to_people: float = math.inf
+    time_not_moving: float = 0.0
+    social_force_on_agents: float = 0.0
 
     def flat(self) -> dict[str, float]:
         """One name -> number mapping (per-person values as ``d_min[<id>]``)."""
         out: dict[str, float] = {
             "success": float(self.success), "d_t": self.d_t, "tau": self.tau, "psi": self.psi,
             "chc": self.chc, "jerk": self.jerk, "collisions": float(self.collisions),
-            "ttc_min": self.ttc_min}
+            "ttc_min": self.ttc_min, "time_to_reach_goal": self.tau if self.success else math.nan,
+            "path_length_ratio": self.path_length_ratio,
+            "avg_closest_person": self.avg_closest_person,
+            "minimum_distance_to_people": self.minimum_distance_to_people,
+            "time_not_moving": self.time_not_moving,
+            "social_force_on_agents": self.social_force_on_agents}
+        out.update(hall_band_intrusion(self.hall))
         for key in ("d_min", "d_min_surface", "psi_person"):
             for pid, value in getattr(self, key).items():
                 out[f"{key}[{pid}]"] = value
@@ -362,7 +451,13 @@ def evaluate_run(robot: Trajectory, people: Sequence[PersonTrack], robot_radius:
     n_collisions = collisions(robot, people, robot_radius)
     visited = visited_in_order(robot, waypoints, goal_tolerance)
     ok = visited and n_collisions == 0 and (reached is None or reached)
+    closest = closest_person_distances(robot, people, robot_radius)
     return RunMetrics(
+        path_length_ratio=path_length_ratio(robot, waypoints),
+        avg_closest_person=float(np.mean(closest)),
+        minimum_distance_to_people=float(np.min(closest)),
+        time_not_moving=time_not_moving(robot),
+        social_force_on_agents=social_force_on_agents(robot, people),
         success=ok, d_t=path_length(robot), tau=navigation_time(robot),
         psi=personal_space_intrusion(robot, people), chc=cumulative_heading_change(robot),
         jerk=mean_jerk(robot), collisions=n_collisions,

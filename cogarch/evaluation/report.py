@@ -15,6 +15,22 @@ from cogarch.evaluation.paper_tables import COMPARABILITY, PAPER_TABLES
 #: Table column order and headings of the paper's metrics (per-person d_min columns are added).
 PAPER_COLUMNS = [("d_t", "d_t (m)"), ("tau", "tau (s)"), ("psi", "Psi (%)")]
 
+#: Metrics beyond the paper, named as HuNavSim's evaluator and SocNavBench name them.
+HUNAV_COLUMNS = [
+    ("time_to_reach_goal", "time_to_reach_goal (s)"), ("path_length_ratio", "path_length_ratio"),
+    ("avg_closest_person", "avg_closest_person (m)"),
+    ("minimum_distance_to_people", "minimum_distance_to_people (m)"),
+    ("intimate_space_intrusions", "intimate_space_intrusions (%)"),
+    ("personal_space_intrusions", "personal_space_intrusions (%)"),
+    ("social_space_intrusions", "social_space_intrusions (%)"),
+    ("time_not_moving", "time_not_moving (s)"),
+    ("social_force_on_agents", "social_force_on_agents (m/s)")]
+
+#: What people did about the robot, in a scenario whose people react (cogarch/sim/reactions.py).
+REACTION_COLUMNS = [("reactions_scared", "scared reactions"),
+                    ("reactions_blocking", "blocks (threatening)"),
+                    ("reactions_total", "all reactions")]
+
 #: Further metrics, beyond the paper's table.
 EXTENDED_COLUMNS = [
     ("success", "success"), ("collisions", "collisions"), ("chc", "CHC (rad)"),
@@ -190,7 +206,24 @@ def findings_verdict(findings: Sequence[Finding]) -> str:
     return text
 
 
-def experiment_section(name: str, experiment: Mapping[str, Any], check_paper: bool) -> str:
+def reactions_table(experiment: Mapping[str, Any], baseline: Mapping[str, Any] | None) -> str:
+    """Reactions provoked per method and, with a baseline, the tau lost against it."""
+    table = metrics_table(experiment, REACTION_COLUMNS).splitlines()
+    table[0] += " time lost vs baseline (s) |"
+    table[1] += "---|"
+    for i, method in enumerate(experiment["methods"], start=2):
+        lost = "-"
+        if baseline is not None and method in baseline["methods"]:
+            here = experiment["methods"][method]["metrics"].get("tau", {}).get("mean")
+            there = baseline["methods"][method]["metrics"].get("tau", {}).get("mean")
+            if here is not None and there is not None:
+                lost = f"{here - there:+.2f}"
+        table[i] += f" {lost} |"
+    return "\n".join(table)
+
+
+def experiment_section(name: str, experiment: Mapping[str, Any], check_paper: bool,
+                       baseline: Mapping[str, Any] | None = None) -> str:
     """The Markdown section of one experiment: tables, findings, notes."""
     lines = [f"## {experiment.get('title', name)}", ""]
     if experiment.get("description"):
@@ -205,6 +238,14 @@ def experiment_section(name: str, experiment: Mapping[str, Any], check_paper: bo
               metrics_table(experiment, EXTENDED_COLUMNS,
                             per_person=[("psi_person", "Psi {id} (%)"),
                                         ("d_min_surface", "surface gap {id} (m)")]), ""]
+    lines += ["### Beyond the paper (HuNavSim / SocNavBench metrics)", "",
+              metrics_table(experiment, HUNAV_COLUMNS), ""]
+    if any("reactions_total" in res["metrics"] for res in experiment["methods"].values()):
+        lines += ["### People's reactions to the robot", "",
+                  "How often per run the robot made someone react (a reaction starts when it "
+                  "comes within the person's trigger distance), and the time lost against the "
+                  "baseline experiment where nobody reacts.", "",
+                  reactions_table(experiment, baseline), ""]
     failures = [(m, r) for m, res in experiment["methods"].items() for r in res["runs"]
                 if not r.get("reached", True)]
     if failures:
@@ -264,5 +305,7 @@ def markdown_report(results: Mapping[str, Any]) -> str:
     if findings:
         lines += [findings_verdict(findings), ""]
     for name, experiment in results["experiments"].items():
-        lines.append(experiment_section(name, experiment, experiment.get("paper", False)))
+        baseline = results["experiments"].get(experiment.get("baseline") or "")
+        lines.append(experiment_section(name, experiment, experiment.get("paper", False),
+                                        baseline))
     return "\n".join(lines)

@@ -48,6 +48,17 @@ experiments:
       ~1 m zone is the same for all three people, so it passes the negative person at about
       1 m, inside the 1.6 m zone, which is the paper's point. Every method keeps more than
       0.6 m from the positive person here, so that zone shows no difference between methods.
+  exp3:
+    title: "Experiment 3 (beyond the paper): people who react to the robot by mood"
+    scenario: exp3_reacting_people.yaml
+    paper: false
+    baseline: exp2                  # the same route with people who do not react
+    description: >
+      Experiment 2's layout, but the people react to the robot when it comes within 2 m of
+      them, by mood (HuNavSim's behaviours): the negative person is scared and backs away
+      until the robot is 2.5 m off, the positive person is curious and walks up to it,
+      stopping 1.2 m away, for 6 s; the neutral person goes on standing. The report counts
+      the reactions each method provokes and the time it loses against experiment 2.
   walking:
     title: "Beyond the paper: walking people"
     scenario: walking_people.yaml
