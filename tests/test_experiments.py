@@ -11,8 +11,7 @@ from cogarch.cli import main
 from cogarch.errors import ConfigError
 from cogarch.evaluation import experiments as ex
 from cogarch.evaluation.commands import write_outputs
-from cogarch.evaluation.findings import paper_findings
-from cogarch.evaluation.report import markdown_report
+from cogarch.evaluation.findings import all_findings
 
 SMALL_ROOM = """\
 name: small_room
@@ -134,17 +133,34 @@ def test_cli_sim_writes_metrics_and_plot(small_room: Path, tmp_path: Path) -> No
 
 
 @pytest.mark.slow
-def test_full_comparison_reproduces_the_papers_findings(tmp_path: Path) -> None:
-    """Experiments 1 and 2, every method, 3 seeds: the paper's claims checked on measured numbers."""
+def test_the_committed_results_are_what_the_code_measures() -> None:
+    """Every experiment, every method, the committed seeds: the same numbers and verdicts.
+
+    The committed examples/paper_experiments/results/ are the project's claim about the
+    paper; this reruns them (same seeds, so the same runs bit for bit) so that a change to
+    the navigation, the simulator or the metrics cannot leave them stale.
+    """
+    committed_path = ex.PAPER_EXPERIMENTS.parent / "results" / "results.json"
+    committed = json.loads(committed_path.read_text())
     specs = ex.load_experiments()
-    chosen = [specs["exp1"], specs["exp2"]]
-    outcomes = ex.run_tasks(ex.tasks_for(chosen, seeds=3), jobs=ex.default_jobs())
-    results = ex.collect_results(chosen, outcomes, {"seeds": 3})
-    report = markdown_report(results)
-    failed = [f"{name}: {f.claim} ({f.measured})"
-              for name, experiment in results["experiments"].items()
-              for f in paper_findings(name, experiment) if not f.reproduced]
-    assert not failed, "\n".join(failed) + "\n\n" + report
+    chosen = [specs[name] for name in committed["experiments"] if name in specs]
+    seeds = committed["config"]["seeds"]
+    outcomes = ex.run_tasks(ex.tasks_for(chosen, seeds=seeds), jobs=ex.default_jobs())
+    results = ex.collect_results(chosen, outcomes, {"seeds": seeds})
+    changed = []
+    for name, experiment in results["experiments"].items():
+        for method, result in experiment["methods"].items():
+            before = committed["experiments"][name]["methods"][method]["metrics"]
+            for key, stat in result["metrics"].items():
+                old = before.get(key, {}).get("values")
+                if old != pytest.approx(stat["values"], rel=1e-9, abs=1e-9, nan_ok=True):
+                    changed.append(f"{name} {method} {key}: committed {old}, now {stat['values']}")
+    assert not changed, ("the committed results are stale; rerun `cogarch experiment paper "
+                         "--out examples/paper_experiments/results`:\n" + "\n".join(changed[:20]))
+    verdicts = {(f.experiment, f.claim): f.reproduced for f in all_findings(results)}
+    committed_verdicts = {(f["experiment"], f["claim"]): f["reproduced"]
+                          for f in committed["findings"]}
+    assert verdicts == committed_verdicts
 
 
 def test_a_crashed_run_is_reported_not_fatal(small_room: Path, default_run: ex.RunOutcome,
