@@ -132,6 +132,15 @@ def test_cli_sim_writes_metrics_and_plot(small_room: Path, tmp_path: Path) -> No
     assert (tmp_path / "path.png").is_file()
 
 
+def _same_values(a: list | None, b: list) -> bool:
+    """Per-seed values equal to rounding (None stands for a missing or infinite value)."""
+    if a is None or len(a) != len(b):
+        return False
+    return all((x is None and y is None) or (x is not None and y is not None
+                                            and abs(x - y) <= 1e-9 * max(1.0, abs(x)))
+               for x, y in zip(a, b))
+
+
 @pytest.mark.slow
 def test_the_committed_results_are_what_the_code_measures() -> None:
     """Every experiment, every method, the committed seeds: the same numbers and verdicts.
@@ -153,7 +162,7 @@ def test_the_committed_results_are_what_the_code_measures() -> None:
             before = committed["experiments"][name]["methods"][method]["metrics"]
             for key, stat in result["metrics"].items():
                 old = before.get(key, {}).get("values")
-                if old != pytest.approx(stat["values"], rel=1e-9, abs=1e-9, nan_ok=True):
+                if not _same_values(old, stat["values"]):
                     changed.append(f"{name} {method} {key}: committed {old}, now {stat['values']}")
     assert not changed, ("the committed results are stale; rerun `cogarch experiment paper "
                          "--out examples/paper_experiments/results`:\n" + "\n".join(changed[:20]))
