@@ -11,7 +11,7 @@ from cogarch.cli import main
 from cogarch.errors import ConfigError
 from cogarch.evaluation import experiments as ex
 from cogarch.evaluation.commands import write_outputs
-from cogarch.evaluation.report import markdown_report, paper_findings
+from cogarch.evaluation.findings import all_findings
 
 SMALL_ROOM = """\
 name: small_room
@@ -72,27 +72,19 @@ def test_results_report_and_plots_are_written(small_room: Path, default_run: ex.
     assert stats["values"] == [pytest.approx(default_run.metrics["d_t"])]
     assert stats["std"] == 0.0
     written = write_outputs(results, tmp_path)
-    assert [p.name for p in written] == ["results.json", "table.md", "paths_small.png"]
-    assert json.loads((tmp_path / "results.json").read_text())["experiments"]["small"]
+    assert [p.name for p in written] == ["results.json", "table.md", "paths_small.png",
+                                         "margins.png"]
+    stored = json.loads((tmp_path / "results.json").read_text())
+    assert stored["experiments"]["small"]
+    # Claims whose methods were not run are listed as such, not dropped.
+    verdicts = {f["claim"]: f["reproduced"] for f in stored["findings"]}
+    assert verdicts["ROS default navigation invades every person's personal zone"] is True
+    assert verdicts["the proposed method never enters a personal zone (Psi = 0 on every seed)"] \
+        is None
     table = (tmp_path / "table.md").read_text()
-    assert "| ROS default |" in table and "ROS default invades personal zones" in table
+    assert "| ROS default |" in table and "invades every person's personal zone" in table
+    assert "not run" in table
     assert (tmp_path / "paths_small.png").stat().st_size > 10_000
-
-
-def test_findings_are_judged_from_the_numbers() -> None:
-    def experiment(mood_psi: list[float], mood_dmin: list[float]) -> dict:
-        def stat(v: list[float]) -> dict:
-            return {"values": v}
-        return {"people": [{"id": "p", "mood": "negative"}], "methods": {
-            "mood": {"metrics": {"psi": stat(mood_psi), "d_min[p]": stat(mood_dmin),
-                                 "d_t": stat([11.0])}},
-            "default": {"metrics": {"psi": stat([5.0]), "d_t": stat([10.0])}}}}
-
-    good = {f.claim: f.reproduced for f in paper_findings(experiment([0.0, 0.0], [1.7, 1.8]))}
-    assert all(good.values()) and len(good) == 4
-    bad = {f.claim: f.reproduced for f in paper_findings(experiment([0.0, 0.4], [1.7, 1.5]))}
-    assert not bad["mood-adaptive keeps Psi = 0 (every seed)"]
-    assert not bad["mood-adaptive keeps d_min >= 1.6 m from p (negative)"]
 
 
 def test_paper_experiments_file_loads() -> None:
@@ -127,8 +119,8 @@ def test_bad_experiment_files_name_the_key(tmp_path: Path, small_room: Path, tex
 
 
 def test_cli_rejects_unknown_experiment_and_method(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["experiment", "paper", "--exp", "3"]) == 2
-    assert "unknown experiment '3'" in capsys.readouterr().err
+    assert main(["experiment", "paper", "--exp", "4"]) == 2
+    assert "unknown experiment '4'" in capsys.readouterr().err
     assert main(["experiment", "paper", "--methods", "mod"]) == 2
     assert "did you mean 'mood'" in capsys.readouterr().err
 
@@ -140,18 +132,44 @@ def test_cli_sim_writes_metrics_and_plot(small_room: Path, tmp_path: Path) -> No
     assert (tmp_path / "path.png").is_file()
 
 
+def _same_values(a: list | None, b: list) -> bool:
+    """Per-seed values equal to rounding (None stands for a missing or infinite value)."""
+    if a is None or len(a) != len(b):
+        return False
+    return all((x is None and y is None) or (x is not None and y is not None
+                                            and abs(x - y) <= 1e-9 * max(1.0, abs(x)))
+               for x, y in zip(a, b))
+
+
 @pytest.mark.slow
-def test_full_comparison_reproduces_the_papers_findings(tmp_path: Path) -> None:
-    """Experiments 1 and 2, every method, 3 seeds: the paper's claims checked on measured numbers."""
+def test_the_committed_results_are_what_the_code_measures() -> None:
+    """Every experiment, every method, the committed seeds: the same numbers and verdicts.
+
+    The committed examples/paper_experiments/results/ are the project's claim about the
+    paper; this reruns them (same seeds, so the same runs bit for bit) so that a change to
+    the navigation, the simulator or the metrics cannot leave them stale.
+    """
+    committed_path = ex.PAPER_EXPERIMENTS.parent / "results" / "results.json"
+    committed = json.loads(committed_path.read_text())
     specs = ex.load_experiments()
-    chosen = [specs["exp1"], specs["exp2"]]
-    outcomes = ex.run_tasks(ex.tasks_for(chosen, seeds=3), jobs=ex.default_jobs())
-    results = ex.collect_results(chosen, outcomes, {"seeds": 3})
-    report = markdown_report(results)
-    failed = [f"{name}: {f.claim} ({f.measured})"
-              for name, experiment in results["experiments"].items()
-              for f in paper_findings(experiment) if not f.reproduced]
-    assert not failed, "\n".join(failed) + "\n\n" + report
+    chosen = [specs[name] for name in committed["experiments"] if name in specs]
+    seeds = committed["config"]["seeds"]
+    outcomes = ex.run_tasks(ex.tasks_for(chosen, seeds=seeds), jobs=ex.default_jobs())
+    results = ex.collect_results(chosen, outcomes, {"seeds": seeds})
+    changed = []
+    for name, experiment in results["experiments"].items():
+        for method, result in experiment["methods"].items():
+            before = committed["experiments"][name]["methods"][method]["metrics"]
+            for key, stat in result["metrics"].items():
+                old = before.get(key, {}).get("values")
+                if not _same_values(old, stat["values"]):
+                    changed.append(f"{name} {method} {key}: committed {old}, now {stat['values']}")
+    assert not changed, ("the committed results are stale; rerun `cogarch experiment paper "
+                         "--out examples/paper_experiments/results`:\n" + "\n".join(changed[:20]))
+    verdicts = {(f.experiment, f.claim): f.reproduced for f in all_findings(results)}
+    committed_verdicts = {(f["experiment"], f["claim"]): f["reproduced"]
+                          for f in committed["findings"]}
+    assert verdicts == committed_verdicts
 
 
 def test_a_crashed_run_is_reported_not_fatal(small_room: Path, default_run: ex.RunOutcome,

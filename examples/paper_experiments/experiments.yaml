@@ -18,6 +18,8 @@ experiments:
     title: "Experiment 1: two neutral people, waypoints 1 -> 2 -> 3"
     scenario: exp1_two_neutral.yaml
     paper: true
+    paper_table: table_1            # the paper's figures, shown beside the measured ones
+    paper_people: [person_1, person_2]
     description: >
       Two people of neutral mood (personal radius 0.9 m) stand 0.45 m from the straight lines
       between the waypoints, facing the approaching robot. Robot speed 0.3 m/s.
@@ -33,6 +35,8 @@ experiments:
     title: "Experiment 2: negative, positive and neutral people"
     scenario: exp2_three_moods.yaml
     paper: true
+    paper_table: table_2            # the paper's person 1 negative, 2 positive, 3 neutral
+    paper_people: [negative_person, positive_person, neutral_person]
     description: >
       A negative (1.6 m), a positive (0.6 m) and a neutral (0.9 m) person stand 0.45-0.5 m from
       the route, facing the approaching robot so that their faces (and moods) can be read.
@@ -43,6 +47,17 @@ experiments:
       ~1 m zone is the same for all three people, so it passes the negative person at about
       1 m, inside the 1.6 m zone, which is the paper's point. Every method keeps more than
       0.6 m from the positive person here, so that zone shows no difference between methods.
+  exp3:
+    title: "Experiment 3 (beyond the paper): people who react to the robot by mood"
+    scenario: exp3_reacting_people.yaml
+    paper: false
+    baseline: exp2                  # the same route with people who do not react
+    description: >
+      Experiment 2's layout, but the people react to the robot when it comes within 2 m of
+      them, by mood (HuNavSim's behaviours): the negative person is scared and backs away
+      until the robot is 2.5 m off, the positive person is curious and walks up to it,
+      stopping 1.2 m away, for 6 s; the neutral person goes on standing. The report counts
+      the reactions each method provokes and the time it loses against experiment 2.
   walking:
     title: "Beyond the paper: walking people"
     scenario: walking_people.yaml
