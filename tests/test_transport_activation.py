@@ -34,9 +34,17 @@ class SocialMove(Component):
     def __init__(self) -> None:
         super().__init__()
         self.failures: list[tuple[str, str]] = []
+        self.lost: list[tuple[str, str]] = []
+        self.restored: list[str] = []
 
     def on_dependency_failed(self, dependency: str, reason: str) -> None:
         self.failures.append((dependency, reason))
+
+    def on_dependency_lost(self, dependency: str, reason: str) -> None:
+        self.lost.append((dependency, reason))
+
+    def on_dependency_restored(self, dependency: str) -> None:
+        self.restored.append(dependency)
 
 
 class Processes:
@@ -65,7 +73,8 @@ def test_activating_a_stand_in_activates_the_remote_component_and_deactivation_r
     p.main.activate("social_move")
     p.tick()
     assert p.host.is_active("people_tracker")
-    assert p.host.activators("people_tracker") == ["remote:main/people_tracker"]
+    assert p.host.activators("people_tracker") == [p.proxy.activator]
+    assert p.proxy.activator.startswith("remote:main@")
     assert p.proxy.remote_state == "active"
     p.main.deactivate("social_move")
     p.tick()
@@ -82,7 +91,7 @@ def test_a_dead_activator_process_has_its_activations_released() -> None:
     p.main_bus.close()  # the main process dies: its liveliness token goes
     p.host.run(duration=0.1)
     assert p.host.activators("people_tracker") == ["<user>"]
-    assert p.server.releases[0].activator == "remote:main/people_tracker"
+    assert p.server.releases[0].activator == p.proxy.activator
     assert "left the network" in p.server.releases[0].reason
 
 
@@ -124,8 +133,26 @@ def test_a_remote_failure_fails_the_stand_in_and_tells_its_activators() -> None:
     assert p.host.activators("people_tracker") == []  # the failed stand-in let go
 
 
-def test_the_host_going_away_fails_the_stand_in() -> None:
+def test_the_host_going_away_fails_the_stand_in_when_it_does_not_come_back() -> None:
     p = Processes()
+    p.proxy.recovery_timeout = 0.2
+    p.main.activate("social_move")
+    p.tick()
+    p.host_bus.close()
+    p.main.run(duration=0.1)
+    assert p.proxy.active and p.proxy.link == "lost"
+    assert p.move.lost and "left the network" in p.move.lost[0][1]
+    started = time.monotonic()
+    while p.proxy.active and time.monotonic() - started < 2.0:
+        p.main.run(duration=0.05)
+        time.sleep(0.02)
+    assert p.proxy.failed and "did not come back within 0.2 s" in p.proxy.failure_reason
+    assert p.move.failures[0][0] == "people_tracker"
+
+
+def test_with_no_recovery_time_the_host_going_away_fails_the_stand_in_at_once() -> None:
+    p = Processes()
+    p.proxy.recovery_timeout = 0
     p.main.activate("social_move")
     p.tick()
     p.host_bus.close()

@@ -33,7 +33,8 @@ def network() -> InProcessNetwork:
 def test_people_and_laser_reach_the_other_process_and_commands_come_back(
         network: InProcessNetwork) -> None:
     runtime, world = make_sim_runtime(parse_scenario(HALL))
-    runtime.add(RobotFeed(InProcessBus("main", network), streams=("people", "laser")))
+    runtime.add(RobotFeed(InProcessBus("main", network), streams=("people", "laser"),
+                          controllers=["tracker"]))
     runtime.activate("robot_feed")
     remote = RemoteRobot(InProcessBus("tracker", network), "main")
     runtime.run(duration=0.1)

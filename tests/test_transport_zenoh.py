@@ -182,7 +182,8 @@ def hosting(lease: float) -> Iterator[tuple[Runtime, object, int]]:
 def test_kill_9_of_the_activator_process_releases_its_activations_at_once() -> None:
     with hosting(lease=2.0) as (runtime, host, port), peer("activator", port, 2.0) as main:
         run_until(runtime, lambda: runtime.is_active("people_tracker"), timeout=10.0)
-        assert runtime.activators("people_tracker") == ["remote:main/people_tracker"]
+        (activator,) = runtime.activators("people_tracker")
+        assert activator.startswith("remote:main@") and activator.endswith("/people_tracker")
         main.kill()
         took = run_until(runtime, lambda: not runtime.is_active("people_tracker"), timeout=5.0)
         assert took < 1.0  # the liveliness token goes with the TCP link, well before the lease
@@ -199,7 +200,7 @@ def test_a_frozen_activator_process_is_released_within_the_lease() -> None:
 
 
 @pytest.mark.slow
-def test_stand_in_fails_on_host_kill_and_reactivates_after_the_host_restarts() -> None:
+def test_stand_in_reports_a_killed_host_and_reactivates_when_it_restarts() -> None:
     port = pick_free_port()
     runtime = Runtime()
     with ZenohBus("main", connect=[loopback(port)]) as bus:
@@ -210,15 +211,13 @@ def test_stand_in_fails_on_host_kill_and_reactivates_after_the_host_restarts() -
             run_until(runtime, lambda: proxy.remote_state == "active", timeout=10.0)
             tracker.expect("activated", component="people_tracker")
             tracker.kill()
-            run_until(runtime, lambda: proxy.failed, timeout=5.0)
-            assert "left the network" in proxy.failure_reason
-        runtime.deactivate("people_tracker")
+            run_until(runtime, lambda: proxy.link == "lost", timeout=5.0)
+            assert proxy.active and "left the network" in proxy.link_events[-1][2]
         with peer("host", port, 2.0) as tracker:   # restarted on the same port
             tracker.expect("ready")
-            runtime.activate("people_tracker")
-            run_until(runtime, lambda: proxy.remote_state == "active" or proxy.failed,
-                      timeout=10.0)
+            run_until(runtime, lambda: proxy.link == "up" or proxy.failed, timeout=10.0)
             assert proxy.active and proxy.remote_state == "active"
+            assert [kind for _, kind, _ in proxy.link_events] == ["lost", "restored"]
             tracker.expect("activated", component="people_tracker")
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import os
 import re
+import secrets
 import socket
 import threading
 from collections.abc import Callable
@@ -22,7 +23,7 @@ from typing import Protocol
 
 from cogarch.errors import CogarchError
 
-#: Liveliness token every bus declares for its process: ``cogarch/process/<process_id>``.
+#: Liveliness token every bus declares: ``cogarch/process/<process_id>/<run_id>``.
 PROCESS_TOKEN_PREFIX = "cogarch/process"
 
 _KEY_CHUNK = re.compile(r"^[^*$?#/]+$")
@@ -61,9 +62,17 @@ RequestHandler = Callable[[Request], None]
 
 
 class Bus(Protocol):
-    """What cogarch's distributed parts need from a transport."""
+    """What cogarch's distributed parts need from a transport.
+
+    Attributes:
+        process_id: the name this process is known by (chosen by the user; two processes may
+            be given the same one by mistake).
+        run_id: random, new for every bus: tells apart two processes with one ``process_id``
+            and a restarted process from its previous run, whatever their clocks say.
+    """
 
     process_id: str
+    run_id: str
 
     def publish(self, key: str, payload: bytes) -> None:
         """Send ``payload`` to every subscriber whose key expression matches ``key``."""
@@ -88,6 +97,27 @@ class Bus(Protocol):
 
     def close(self) -> None:
         """Withdraw everything declared and leave the network."""
+
+
+def new_run_id() -> str:
+    """A random run id (64 bits, hex): never derived from a clock, so never "older" or "newer"."""
+    return secrets.token_hex(8)
+
+
+def process_token(process_id: str, run_id: str) -> str:
+    """The liveliness token of one run of a process."""
+    return f"{PROCESS_TOKEN_PREFIX}/{process_id}/{run_id}"
+
+
+def process_token_expr(process_id: str = "*") -> str:
+    """The key expression matching every run's token of ``process_id`` (``*``: of anyone)."""
+    return f"{PROCESS_TOKEN_PREFIX}/{process_id}/*"
+
+
+def parse_process_token(key: str) -> tuple[str, str]:
+    """``(process_id, run_id)`` of a process token key (its last two chunks)."""
+    process_id, run_id = key.rsplit("/", 2)[-2:]
+    return process_id, run_id
 
 
 def default_process_id() -> str:
@@ -206,10 +236,11 @@ class InProcessBus:
 
     def __init__(self, process_id: str | None = None, network: InProcessNetwork | None = None) -> None:
         self.process_id = check_name(process_id or default_process_id(), "process id")
+        self.run_id = new_run_id()
         self.network = network if network is not None else DEFAULT_NETWORK
         self._declared: list[_Declared] = []
         self._closed = False
-        self._presence = self.declare_token(f"{PROCESS_TOKEN_PREFIX}/{self.process_id}")
+        self._presence = self.declare_token(process_token(self.process_id, self.run_id))
 
     def publish(self, key: str, payload: bytes) -> None:
         self._check_open()

@@ -1,17 +1,39 @@
-"""A replicated change stream: numbered deltas, a snapshot queryable and gap-free late joining.
+"""A replicated change stream: one identified writer, numbered deltas, snapshots, late joining.
 
-The owner of some state (a knowledge graph, a knowledge base) sends each change as a delta
-numbered within an *epoch* (one run of the owner; a restarted owner starts a new, later epoch)
-and answers snapshot queries with its state and the number of the last delta that state holds.
-A follower subscribes to the deltas *before* asking for the snapshot, holds what arrives
+The owner of some state (a knowledge graph, a knowledge base) is a *writer*. Every writer has
+an identity: a random run id, new each time it starts (never a clock: a restarted writer with
+its clock a minute behind is still recognised as a new run), and a counter, ``seq``, that
+numbers its changes. Every message carries the run id. The writer sends each change as a
+delta and answers snapshot queries with its state and the number of the last change that
+state holds.
+
+A follower follows exactly **one** writer per feed: the one whose liveliness token it saw
+first. A second live writer of the same feed is a *conflict*: reported in :attr:`FeedFollower.health`
+and logged once naming both (run id and process), never followed silently; messages from
+it are dropped and counted. When the followed writer leaves and another one is (or later
+becomes) alive, the follower moves to it with a fresh snapshot: that is how a restarted
+writer is picked up.
+
+The follower subscribes to the deltas *before* asking for the snapshot, holds what arrives
 meanwhile, applies the snapshot and then only the held and later deltas numbered after it: no
-gap, no duplicate. A gap (a lost delta), a newer epoch or the owner's liveliness token
-(re)appearing makes the follower fetch a fresh snapshot. Keys used, for topic ``T``::
+gap, no duplicate. A gap, an announced ``seq`` ahead of the replica, or the followed writer's
+token reappearing makes it fetch a fresh snapshot, once: deltas held beyond a gap are
+discarded after the snapshot rather than trigger another (a forged delta far ahead cannot
+cause a storm). Two different deltas with one run id and number, or two different snapshots
+answered for one run, mean someone else speaks with the writer's identity: counted as a
+collision, logged, and the replica resynchronises (the snapshot is refused while the two
+disagree). Only authentication (mutual TLS and access control, docs/transport.md) stops a
+peer on the network from doing that; these checks make it visible and self-healing.
 
-    cogarch/feed/T/delta      publications  {"e": epoch, "s": seq, "c": change}
-    cogarch/feed/T/seq        publications  {"e": epoch, "s": seq}, every ``announce_every`` s
-    cogarch/feed/T/snapshot   queryable     {"e": epoch, "s": seq, "state": state}
-    cogarch/feed/T/owner      liveliness token of the owner
+Every received message is validated (header, then the adapter's change or state check) before
+it is queued; a bad one is dropped and counted in :attr:`FeedFollower.dropped`, never applied.
+What waits to be applied is bounded (``max_pending``); overflow discards it and triggers one
+resynchronisation instead of growing. Keys, for topic ``T``::
+
+    cogarch/feed/T/delta        publications  {"w": run, "s": seq, "c": change}
+    cogarch/feed/T/seq          publications  {"w": run, "s": seq}, every ``announce_every`` s
+    cogarch/feed/T/snapshot     queryable     {"w": run, "p": process, "s": seq, "state": state}
+    cogarch/feed/T/owner/R/P    liveliness token of writer run R of process P
 
 Deltas are sent best-effort (a frozen follower must not stall the owner): the periodic
 ``seq`` announcement reveals a lost *last* delta, which no later delta would.
@@ -23,23 +45,31 @@ from __future__ import annotations
 
 import json
 import logging
+import re
 import threading
 import time
-import uuid
-from collections import deque
+from collections import Counter, deque
 from collections.abc import Callable
 from typing import Any
 
-from cogarch.transport.bus import Bus, Request, TransportError, check_key
+from cogarch.transport.bus import Bus, Request, TransportError, check_key, new_run_id
 
 #: Root of every change-feed key.
 FEED_PREFIX = "cogarch/feed"
 
+#: Largest sequence number accepted (JSON-safe integer).
+MAX_SEQ = 2 ** 53
+
+_RUN_ID = re.compile(r"^[0-9a-f]{16}$")
+
 log = logging.getLogger(__name__)
+
+#: A check of a received change or state: None when good, else why it is refused.
+Check = Callable[[Any], "str | None"]
 
 
 def feed_keys(topic: str) -> tuple[str, str, str]:
-    """The (delta, snapshot, owner-token) keys of ``topic``."""
+    """The (delta, snapshot, owner-token prefix) keys of ``topic``."""
     check_key(topic, "feed topic")
     base = f"{FEED_PREFIX}/{topic}"
     return f"{base}/delta", f"{base}/snapshot", f"{base}/owner"
@@ -49,18 +79,36 @@ def _seq_key(topic: str) -> str:
     return f"{FEED_PREFIX}/{topic}/seq"
 
 
+def _header(message: Any, body: str | None) -> tuple[str, int] | str:
+    """``(run, seq)`` of a decoded message, or why it is malformed."""
+    if not isinstance(message, dict):
+        return f"not an object but a {type(message).__name__}"
+    run, seq = message.get("w"), message.get("s")
+    if not isinstance(run, str) or not _RUN_ID.match(run):
+        return f"writer run id {run!r} is not 16 hex digits"
+    if not isinstance(seq, int) or isinstance(seq, bool) or not 0 <= seq <= MAX_SEQ:
+        return f"sequence number {seq!r} is not an integer in [0, 2**53]"
+    if body is not None and body not in message:
+        return f"no '{body}'"
+    return run, seq
+
+
 class ChangeFeed:
-    """The owner's side: numbers and publishes changes, answers snapshot queries.
+    """The writer's side: numbers and publishes changes, answers snapshot queries.
 
     Hold :attr:`lock` while changing the state the snapshot describes *and* sending the
     change, so that a snapshot and its sequence number always agree.
 
     Args:
         bus: where to publish.
-        topic: the feed's name (``graph/robot``); one owner per topic.
+        topic: the feed's name (``graph/robot``); one writer per topic.
         snapshot: returns the current state as JSON text; called with :attr:`lock` held.
         announce_every: seconds between announcements of the last sequence number (None:
             never, so a lost last delta is only noticed with the next one).
+
+    Attributes:
+        run: this writer's random run id (new for every feed, so a restart is a new run).
+        seq: the number of the last change sent (counts up from 0 within the run).
     """
 
     def __init__(self, bus: Bus, topic: str, snapshot: Callable[[], str], *,
@@ -69,12 +117,14 @@ class ChangeFeed:
         self._delta_key, snapshot_key, owner_key = feed_keys(topic)
         self._seq_key = _seq_key(topic)
         self.bus = bus
-        self.epoch: list[Any] = [time.time_ns(), uuid.uuid4().hex[:12]]
+        self.run = new_run_id()
         self.seq = 0
         self.lock = threading.RLock()
         self._snapshot = snapshot
-        self._epoch_json = json.dumps(self.epoch)
-        self._handles = [bus.serve(snapshot_key, self._answer), bus.declare_token(owner_key)]
+        self._head = f'{{"w":"{self.run}","s":'
+        self._process_json = json.dumps(bus.process_id)
+        self._handles = [bus.serve(snapshot_key, self._answer),
+                         bus.declare_token(f"{owner_key}/{self.run}/{bus.process_id}")]
         self._stop = threading.Event()
         if announce_every is not None:
             threading.Thread(target=self._announce_loop, args=(announce_every,),
@@ -84,14 +134,15 @@ class ChangeFeed:
         """Publish one change (JSON text); returns its sequence number."""
         with self.lock:
             self.seq += 1
-            self.bus.publish(self._delta_key, (
-                f'{{"e":{self._epoch_json},"s":{self.seq},"c":{change_json}}}').encode())
+            self.bus.publish(self._delta_key,
+                             f'{self._head}{self.seq},"c":{change_json}}}'.encode())
             return self.seq
 
     def _answer(self, request: Request) -> None:
         try:
             with self.lock:
-                payload = f'{{"e":{self._epoch_json},"s":{self.seq},"state":{self._snapshot()}}}'
+                payload = (f'{self._head}{self.seq},"p":{self._process_json},'
+                           f'"state":{self._snapshot()}}}')
             request.reply(payload.encode())
         except Exception as exc:  # noqa: BLE001 - tell the follower instead of going silent
             log.exception("feed '%s': snapshot failed", self.topic)
@@ -102,8 +153,7 @@ class ChangeFeed:
     def announce(self) -> None:
         """Publish the last sequence number, so followers notice a lost last delta."""
         with self.lock:
-            self.bus.publish(self._seq_key,
-                             f'{{"e":{self._epoch_json},"s":{self.seq}}}'.encode())
+            self.bus.publish(self._seq_key, f'{self._head}{self.seq}}}'.encode())
 
     def _announce_loop(self, period: float) -> None:
         while not self._stop.wait(period):
@@ -120,76 +170,116 @@ class ChangeFeed:
 
 
 _WAITING, _SYNCED = "waiting for snapshot", "synced"
+_DIGESTS = 4096  # how many recent deltas' digests are kept to recognise a collision
 
 
 class FeedFollower:
-    """The follower's side: applies the owner's snapshot then its deltas, in the caller's thread.
+    """The follower's side: applies one writer's snapshot then its deltas, in the caller's thread.
 
-    Deltas arrive on the transport's threads and are only queued there; :meth:`poll` applies
-    what is ready by calling ``on_snapshot(state)`` and ``on_change(change)`` in the thread
-    that owns the replicated data (the runtime's, through a component's ``step``).
+    Deltas arrive on the transport's threads and are only checked and queued there;
+    :meth:`poll` applies what is ready by calling ``on_snapshot(state)`` and
+    ``on_change(change)`` in the thread that owns the replicated data (the runtime's, through
+    a component's ``step``).
 
     Args:
-        bus: where the owner publishes.
+        bus: where the writer publishes.
         topic: the feed's name.
-        on_snapshot: replaces the replicated state with the owner's full state.
+        on_snapshot: replaces the replicated state with the writer's full state.
         on_change: applies one change.
-        retry_interval: seconds between snapshot queries while the owner does not answer.
+        check_change, check_state: validate a received change or snapshot state before it is
+            queued; return None when good, else the reason (the message is dropped, counted).
+        retry_interval: seconds between snapshot queries while the writer does not answer.
         query_timeout: seconds to wait for a snapshot reply.
+        max_pending: most changes held or queued; more discards them and resynchronises.
 
     Attributes:
-        epoch, seq: the owner run and the last change applied (queued) from it.
+        writer, writer_process: run id and process of the writer followed (None: none yet).
+        writers: every live writer of this feed, run id -> process.
+        conflict: the conflict being reported (two live writers), or None.
+        seq: the last change applied (queued) from the followed writer.
         snapshots: how many snapshots were accepted (1 + resynchronisations).
         snapshot_seq: the sequence number the last accepted snapshot held.
         duplicates, gaps: deltas dropped as already seen; losses that forced a resynchronisation.
-        errors: problems seen (bad payloads, snapshot errors, adapter exceptions).
+        collisions: two different messages for one (run, seq): someone uses the writer's id.
+        overflows: times the pending changes hit ``max_pending``.
+        dropped: messages refused, by reason (malformed, not the followed writer, ...).
+        errors: the last problems seen (bad payloads, snapshot errors, adapter exceptions).
     """
 
     def __init__(self, bus: Bus, topic: str, on_snapshot: Callable[[Any], None],
-                 on_change: Callable[[Any], None], *, retry_interval: float = 0.2,
-                 query_timeout: float = 2.0) -> None:
+                 on_change: Callable[[Any], None], *, check_change: Check | None = None,
+                 check_state: Check | None = None, retry_interval: float = 0.2,
+                 query_timeout: float = 2.0, max_pending: int = 100_000) -> None:
         self.topic = topic
         delta_key, self._snapshot_key, owner_key = feed_keys(topic)
         self.bus = bus
         self._on_snapshot = on_snapshot
         self._on_change = on_change
+        self._check_change = check_change
+        self._check_state = check_state
         self.retry_interval = retry_interval
         self.query_timeout = query_timeout
-        self.epoch: list[Any] | None = None
+        self.max_pending = int(max_pending)
+        self.writer: str | None = None
+        self.writer_process: str | None = None
+        self.writers: dict[str, str] = {}
+        self.conflict: str | None = None
         self.seq = 0
         self.snapshots = 0
         self.snapshot_seq = 0
         self.duplicates = 0
         self.gaps = 0
-        self.errors: list[str] = []
-        self.owner_alive = False
+        self.collisions = 0
+        self.overflows = 0
+        self.dropped: Counter[str] = Counter()
+        self.errors: deque[str] = deque(maxlen=200)
         self._state = _WAITING
-        self._held: list[tuple[list[Any], int, Any]] = []
+        self._held: list[tuple[str, int, Any, int]] = []   # run, seq, change, digest
         self._inbox: deque[tuple[str, Any]] = deque()
+        self._digests: list[tuple[int, int]] = [(-1, 0)] * _DIGESTS  # seq % N -> (seq, digest)
+        self._replies: list[tuple[str, int, Any, int]] = []  # run, seq, state, digest
         self._lock = threading.Lock()
         self._ready = threading.Condition(self._lock)
         self._querying = False
         self._last_query = -1e9
         self._closed = False
+        self._owner_prefix = owner_key + "/"
         # Subscribe first: whatever is published from now on is either held or applied. One
         # subscription for deltas and announcements keeps them in the order they were sent.
         self._seq_key = _seq_key(topic)
         self._handles = [bus.subscribe(delta_key.rsplit("/", 1)[0] + "/*", self._on_sample)]
-        self._handles.append(bus.watch_tokens(owner_key, self._owner_alive, self._owner_lost))
+        self._handles.append(bus.watch_tokens(f"{owner_key}/*/*", self._owner_alive,
+                                              self._owner_lost))
         self._request_snapshot()
 
     # ------------------------------------------------------------------- caller's thread
     @property
     def synced(self) -> bool:
-        """Whether a snapshot was applied and no resynchronisation is pending."""
-        return self._state == _SYNCED
+        """Whether a snapshot of the one live writer was applied and nothing is pending."""
+        return self._state == _SYNCED and self.conflict is None
+
+    @property
+    def owner_alive(self) -> bool:
+        """Whether the writer followed is alive."""
+        return self.writer is not None and self.writer in self.writers
+
+    @property
+    def health(self) -> str:
+        """``synced``, ``waiting for snapshot``, ``no writer``, ``writer gone`` or ``conflict``."""
+        if self.conflict is not None:
+            return "conflict"
+        if self.writer is None:
+            return "no writer"
+        if not self.owner_alive:
+            return "writer gone"
+        return self._state
 
     def poll(self) -> int:
         """Apply every snapshot and change that is ready; returns how many were applied."""
         with self._lock:
             items = list(self._inbox)
             self._inbox.clear()
-            retry = (self._state == _WAITING and not self._querying
+            retry = (self._state == _WAITING and not self._querying and self.writer is not None
                      and time.monotonic() - self._last_query >= self.retry_interval)
         for kind, value in items:
             try:
@@ -220,7 +310,7 @@ class FeedFollower:
             self.wait(min(left, self.retry_interval))
 
     def wait_for(self, seq: int, timeout: float) -> bool:
-        """Poll until the change numbered ``seq`` (of the current epoch) is applied."""
+        """Poll until the change numbered ``seq`` (of the followed writer) is applied."""
         deadline = time.monotonic() + timeout
         while True:
             self.poll()
@@ -242,75 +332,194 @@ class FeedFollower:
         if key == self._seq_key:
             self._on_announce(payload)
         else:
-            self._on_delta(key, payload)
+            self._on_delta(payload)
 
-    def _on_announce(self, payload: bytes) -> None:
+    def _decode(self, payload: bytes, what: str, body: str | None) -> tuple[str, int, Any] | None:
         try:
             message = json.loads(payload)
-            epoch, seq = message["e"], int(message["s"])
-        except (ValueError, KeyError, TypeError) as exc:
-            self._error(f"dropped a malformed announcement: {exc!r}")
+        except (ValueError, UnicodeDecodeError) as exc:
+            self._drop(f"malformed {what}", f"not JSON: {exc}")
+            return None
+        header = _header(message, body)
+        if isinstance(header, str):
+            self._drop(f"malformed {what}", header)
+            return None
+        return header[0], header[1], message
+
+    def _on_announce(self, payload: bytes) -> None:
+        decoded = self._decode(payload, "announcement", None)
+        if decoded is None:
             return
+        run, seq, _ = decoded
         with self._lock:
-            lost = self._state == _SYNCED and (
-                (epoch == self.epoch and seq > self.seq) or epoch > self.epoch)
+            if run != self.writer:
+                self.dropped["announcement from a writer not followed"] += 1
+                return
+            lost = self._state == _SYNCED and seq > self.seq
             if lost:  # deltas up to ``seq`` were sent before this and never came
-                self.gaps += epoch == self.epoch
+                self.gaps += 1
                 self._state = _WAITING
+                self._held.clear()
         if lost:
             self._request_snapshot()
 
-    def _on_delta(self, key: str, payload: bytes) -> None:
-        try:
-            message = json.loads(payload)
-            epoch, seq, change = message["e"], int(message["s"]), message["c"]
-        except (ValueError, KeyError, TypeError) as exc:
-            self._error(f"dropped a malformed delta on '{key}': {exc!r}")
+    def _on_delta(self, payload: bytes) -> None:
+        decoded = self._decode(payload, "delta", "c")
+        if decoded is None:
             return
+        run, seq, message = decoded
+        change = message["c"]
+        reason = "a change must be an object" if not isinstance(change, dict) else (
+            self._check_change(change) if self._check_change is not None else None)
+        if reason is not None:
+            self._drop("invalid change", f"seq {seq} of run {run}: {reason}")
+            return
+        digest = hash(payload)
         need_snapshot = False
+        collision = None
         with self._lock:
-            if self._state == _SYNCED and epoch == self.epoch:
+            if run != self.writer:
+                if self.writer is None:  # its token is still on the way: hold, bounded
+                    need_snapshot = self._hold_locked(run, seq, change, digest)
+                else:
+                    self.dropped["delta from a writer not followed"] += 1
+                return
+            if self._state == _SYNCED:
                 if seq == self.seq + 1:
                     self.seq = seq
-                    self._inbox.append(("change", change))
-                    self._ready.notify_all()
+                    self._digests[seq % _DIGESTS] = (seq, digest)
+                    if len(self._inbox) >= self.max_pending:
+                        self._overflow_locked()
+                        need_snapshot = True
+                    else:
+                        self._inbox.append(("change", change))
+                        self._ready.notify_all()
                 elif seq <= self.seq:
-                    self.duplicates += 1
+                    known_seq, known = self._digests[seq % _DIGESTS]
+                    if known_seq == seq and known != digest:
+                        collision = (f"two different deltas numbered {seq} from writer run "
+                                     f"{run} ('{self.writer_process}'): another peer is using "
+                                     f"its identity; resynchronising")
+                        self.collisions += 1
+                        self._state = _WAITING
+                        self._held.clear()
+                        need_snapshot = True
+                    else:
+                        self.duplicates += 1
                 else:
                     self.gaps += 1
-                    self._resync_locked(epoch, seq, change)
-                    need_snapshot = True
-            elif self._state == _SYNCED:
-                if epoch > self.epoch:  # the owner restarted
-                    self._resync_locked(epoch, seq, change)
+                    self._state = _WAITING
+                    self._held = [(run, seq, change, digest)]
                     need_snapshot = True
             else:
-                self._held.append((epoch, seq, change))
-                need_snapshot = True
+                self._hold_locked(run, seq, change, digest)
+                need_snapshot = not self._querying and (
+                    time.monotonic() - self._last_query >= self.retry_interval)
+        if collision is not None:
+            self._error(collision)
         if need_snapshot:
             self._request_snapshot()
 
-    def _resync_locked(self, epoch: list[Any], seq: int, change: Any) -> None:
+    def _hold_locked(self, run: str, seq: int, change: Any, digest: int) -> bool:
+        if len(self._held) >= self.max_pending:
+            self._overflow_locked()
+            return True
+        self._held.append((run, seq, change, digest))
+        return False
+
+    def _overflow_locked(self) -> None:
+        self.overflows += 1
+        self._held.clear()
+        self._inbox = deque(item for item in self._inbox if item[0] == "snapshot")
         self._state = _WAITING
-        self._held.append((epoch, seq, change))
+        log.warning("feed '%s': more than %d changes pending; discarded, resynchronising",
+                    self.topic, self.max_pending)
+
+    def _parse_owner(self, key: str) -> tuple[str, str] | None:
+        rest = key[len(self._owner_prefix):] if key.startswith(self._owner_prefix) else ""
+        run, _, process = rest.partition("/")
+        if not _RUN_ID.match(run) or not process or "/" in process:
+            self._drop("malformed writer token", key)
+            return None
+        return run, process
 
     def _owner_alive(self, key: str) -> None:
-        # A (re)appearing owner may be a new run, or one we were cut off from: resynchronise.
+        parsed = self._parse_owner(key)
+        if parsed is None:
+            return
+        run, process = parsed
         with self._lock:
-            self.owner_alive = True
-            self._state = _WAITING
-        self._request_snapshot()
+            self.writers[run] = process
+            resync = False
+            if self.writer is None or (run != self.writer and self.writer not in self.writers):
+                moved = self.writer is not None
+                self._follow_locked(run, process)
+                resync = True
+                if moved:
+                    log.info("feed '%s': following writer run %s of process '%s' (a new run)",
+                             self.topic, run, process)
+            elif run == self.writer:
+                # The followed writer reappeared (this process was cut off): catch up.
+                self._state = _WAITING
+                resync = True
+            conflict = self._update_conflict_locked()
+        if conflict:
+            log.warning("feed '%s': %s", self.topic, conflict)
+        if resync:
+            self._request_snapshot()
 
     def _owner_lost(self, key: str) -> None:
+        parsed = self._parse_owner(key)
+        if parsed is None:
+            return
+        run, process = parsed
+        resync = False
         with self._lock:
-            self.owner_alive = False
+            self.writers.pop(run, None)
+            if run == self.writer and self.writers:
+                new_run, new_process = next(iter(self.writers.items()))
+                log.warning("feed '%s': writer run %s of process '%s' left; following run %s "
+                            "of process '%s'", self.topic, run, process, new_run, new_process)
+                self._follow_locked(new_run, new_process)
+                resync = True
+            conflict = self._update_conflict_locked()
+        if conflict:
+            log.warning("feed '%s': %s", self.topic, conflict)
+        if resync:
+            self._request_snapshot()
+
+    def _follow_locked(self, run: str, process: str) -> None:
+        self.writer, self.writer_process = run, process
+        self.seq = 0
+        self._state = _WAITING
+        self._held = [h for h in self._held if h[0] == run]
+        self._digests = [(-1, 0)] * _DIGESTS
+
+    def _update_conflict_locked(self) -> str | None:
+        """Set :attr:`conflict` from the live writers; returns it when it is new."""
+        others = sorted((r, p) for r, p in self.writers.items() if r != self.writer)
+        if not others or self.writer not in self.writers:
+            if self.conflict is not None:
+                log.warning("feed '%s': conflict over, one writer left: run %s of process "
+                            "'%s'", self.topic, self.writer, self.writer_process)
+            self.conflict = None
+            return None
+        message = (f"two writers publish this feed: run {self.writer} of process "
+                   f"'{self.writer_process}' (followed) and " + ", ".join(
+                       f"run {r} of process '{p}'" for r, p in others)
+                   + " (ignored); give each writer its own name or namespace")
+        if message == self.conflict:
+            return None
+        self.conflict = message
+        return message
 
     def _request_snapshot(self) -> None:
         with self._lock:
-            if self._querying or self._closed:
+            if self._querying or self._closed or self.writer is None:
                 return
             self._querying = True
             self._last_query = time.monotonic()
+            self._replies = []
         try:
             self.bus.query(self._snapshot_key, on_reply=self._on_snapshot_reply,
                            on_error=lambda message: self._error(f"snapshot query: {message}"),
@@ -319,39 +528,70 @@ class FeedFollower:
             self._error(f"snapshot query failed: {exc}")
             self._on_query_done()
 
-    def _on_query_done(self) -> None:
-        with self._lock:
-            self._querying = False
-            self._ready.notify_all()  # let a waiting caller retry
-
     def _on_snapshot_reply(self, key: str, payload: bytes) -> None:
-        try:
-            message = json.loads(payload)
-            epoch, seq, state = message["e"], int(message["s"]), message["state"]
-        except (ValueError, KeyError, TypeError) as exc:
-            self._error(f"dropped a malformed snapshot: {exc!r}")
+        decoded = self._decode(payload, "snapshot", "state")
+        if decoded is None:
+            return
+        run, seq, message = decoded
+        state = message["state"]
+        reason = "a state must be an object" if not isinstance(state, dict) else (
+            self._check_state(state) if self._check_state is not None else None)
+        if reason is not None:
+            self._drop("invalid snapshot", f"from run {run}: {reason}")
             return
         with self._lock:
-            if self._state == _SYNCED or (self.epoch is not None and epoch < self.epoch):
-                return  # a late answer to an earlier query, or from an old owner run
-            self.epoch, self.seq, self.snapshot_seq = epoch, seq, seq
-            self.snapshots += 1
-            self._inbox.append(("snapshot", state))
-            self._state = _SYNCED
-            held, self._held = sorted(self._held, key=lambda d: (d[0], d[1])), []
-            for d_epoch, d_seq, change in held:
-                if self._state != _SYNCED:
-                    self._held.append((d_epoch, d_seq, change))
-                elif d_epoch < epoch or (d_epoch == epoch and d_seq <= self.seq):
-                    self.duplicates += d_epoch == epoch
-                elif d_epoch == epoch and d_seq == self.seq + 1:
-                    self.seq = d_seq
-                    self._inbox.append(("change", change))
-                else:  # a gap or a newer run: fetch again, keep what is not applied yet
-                    self.gaps += d_epoch == epoch
-                    self._state = _WAITING
-                    self._held.append((d_epoch, d_seq, change))
-            self._ready.notify_all()
+            if run != self.writer:
+                self.dropped["snapshot from a writer not followed"] += 1
+                return
+            self._replies.append((run, seq, state, hash(payload)))
+
+    def _on_query_done(self) -> None:
+        """The query is over: accept the followed writer's snapshot if it answered once."""
+        collision = None
+        with self._lock:
+            self._querying = False
+            replies, self._replies = self._replies, []
+            replies = [r for r in replies if r[0] == self.writer]
+            if len({r[3] for r in replies}) > 1:
+                self.collisions += 1
+                collision = (f"{len(replies)} different snapshots answered for writer run "
+                             f"{self.writer} ('{self.writer_process}'): another peer is using "
+                             f"its identity; none accepted")
+            elif replies and self._state != _SYNCED:
+                self._accept_locked(replies[0][1], replies[0][2])
+            self._ready.notify_all()  # let a waiting caller retry
+        if collision is not None:
+            self._error(collision)
+
+    def _accept_locked(self, seq: int, state: Any) -> None:
+        self.seq = self.snapshot_seq = seq
+        self.snapshots += 1
+        # The snapshot supersedes whatever was waiting to be applied.
+        self._inbox.clear()
+        self._inbox.append(("snapshot", state))
+        self._state = _SYNCED
+        self._digests = [(-1, 0)] * _DIGESTS
+        held = sorted((h for h in self._held if h[0] == self.writer), key=lambda h: h[1])
+        self._held = []
+        beyond = 0
+        for _, d_seq, change, digest in held:
+            if d_seq <= self.seq:
+                self.duplicates += 1
+            elif d_seq == self.seq + 1:
+                self.seq = d_seq
+                self._digests[d_seq % _DIGESTS] = (d_seq, digest)
+                self._inbox.append(("change", change))
+            else:  # beyond a gap: dropped, not a new resync (the next delta or announcement
+                beyond += 1  # shows whether something real was lost)
+        if beyond:
+            self.dropped["held delta beyond a gap after a snapshot"] += beyond
+
+    def _drop(self, reason: str, detail: str) -> None:
+        with self._lock:
+            self.dropped[reason] += 1
+            first = self.dropped[reason] == 1
+        if first:  # once per reason: a flood of bad messages must not flood the log
+            self._error(f"dropped a {reason} ({detail}); further ones are only counted")
 
     def _error(self, message: str) -> None:
         log.warning("feed '%s': %s", self.topic, message)
@@ -362,13 +602,23 @@ class FeedFollower:
 class FeedReplica:
     """Base of a local copy that follows one feed: the control calls every replica shares.
 
-    A subclass implements ``_load_snapshot(snapshot)`` and ``_apply(change)``; the follower
-    calls them from :meth:`poll`, in the caller's thread.
+    A subclass implements ``_load_snapshot(snapshot)`` and ``_apply(change)``, which the
+    follower calls from :meth:`poll` in the caller's thread, and may implement
+    ``_check_change(change)`` and ``_check_state(state)``, which it calls on the transport's
+    thread before queueing (None: good; a string: why the message is dropped).
     """
 
-    def __init__(self, bus: Bus, topic: str, *, retry_interval: float = 0.2) -> None:
+    def __init__(self, bus: Bus, topic: str, *, retry_interval: float = 0.2,
+                 max_pending: int = 100_000) -> None:
         self.feed = FeedFollower(bus, topic, self._load_snapshot, self._apply,
-                                 retry_interval=retry_interval)
+                                 check_change=self._check_change, check_state=self._check_state,
+                                 retry_interval=retry_interval, max_pending=max_pending)
+
+    def _check_change(self, change: dict[str, Any]) -> str | None:
+        return None
+
+    def _check_state(self, state: dict[str, Any]) -> str | None:
+        return None
 
     def _load_snapshot(self, snapshot: Any) -> None:
         raise NotImplementedError
@@ -399,6 +649,16 @@ class FeedReplica:
     @property
     def owner_alive(self) -> bool:
         return self.feed.owner_alive
+
+    @property
+    def health(self) -> str:
+        """The follower's health: ``synced``, ``conflict``, ``writer gone``... (see FeedFollower)."""
+        return self.feed.health
+
+    @property
+    def conflict(self) -> str | None:
+        """The two-writers conflict being reported, naming both, or None."""
+        return self.feed.conflict
 
     def close(self) -> None:
         self.feed.close()

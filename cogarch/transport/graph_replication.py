@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import threading
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -219,6 +220,74 @@ def _tf_json(parent: str, child: str, transform: Transform, stamp: float | None)
             f'"m":{to_json(transform.matrix.ravel().tolist())},"st":{to_json(stamp)}}}')
 
 
+_MAX_ID = 256  # characters in a node id, type or arc label
+
+
+def _bad_name(value: Any, what: str) -> str | None:
+    if not isinstance(value, str) or not 0 < len(value) <= _MAX_ID:
+        return f"{what} {value!r:.80} is not a string of 1 to {_MAX_ID} characters"
+    return None
+
+
+def _bad_number(value: Any) -> bool:
+    return isinstance(value, bool) or not isinstance(value, (int, float)) or (
+        isinstance(value, float) and not math.isfinite(value))
+
+
+def check_graph_change(change: dict[str, Any]) -> str | None:
+    """Why a received graph change is malformed, or None (before it touches any graph)."""
+    kind = change.get("k")
+    if kind in ("node", "node-", "ref"):
+        reason = _bad_name(change.get("id"), "node id")
+        if reason or kind == "node-":
+            return reason
+        if kind == "ref":
+            return _bad_name(change.get("t"), "node type")
+        attrs = change.get("a")
+        if not isinstance(attrs, dict):
+            return "node attributes are not an object"
+        return _bad_name(attrs.get("type"), "node type")
+    if kind in ("arc", "arc-"):
+        return (_bad_name(change.get("s"), "arc source") or _bad_name(change.get("t"), "arc target")
+                or _bad_name(change.get("l"), "arc label"))
+    if kind in ("tf", "tf-"):
+        reason = _bad_name(change.get("p"), "parent frame") or _bad_name(change.get("c"), "frame")
+        if reason or kind == "tf-":
+            return reason
+        matrix = change.get("m")
+        if not isinstance(matrix, list) or len(matrix) != 16 or any(map(_bad_number, matrix)):
+            return "transform matrix is not 16 finite numbers"
+        stamp = change.get("st")
+        if stamp is not None and _bad_number(stamp):
+            return f"transform stamp {stamp!r} is not a finite number"
+        return None
+    return f"unknown change kind {kind!r}"
+
+
+def check_graph_state(state: dict[str, Any]) -> str | None:
+    """Why a received graph snapshot is malformed, or None."""
+    nodes, refs, arcs, tfs = (state.get(k) for k in ("nodes", "refs", "arcs", "tfs"))
+    if not isinstance(nodes, dict) or not isinstance(refs, dict) or not isinstance(arcs, list) \
+            or not isinstance(tfs, list):
+        return "a graph snapshot has objects 'nodes', 'refs' and lists 'arcs', 'tfs'"
+    for node_id, attrs in nodes.items():
+        if not isinstance(attrs, dict) or not isinstance(attrs.get("type"), str) \
+                or len(node_id) > _MAX_ID:
+            return f"node {node_id!r:.80} has no attributes with a 'type'"
+    for node_id, node_type in refs.items():
+        if not isinstance(node_type, str) or len(node_id) > _MAX_ID:
+            return f"reference {node_id!r:.80} has no type"
+    for arc in arcs:
+        if not isinstance(arc, list) or len(arc) != 3 or not all(isinstance(a, str) for a in arc):
+            return f"arc {arc!r:.80} is not [source, target, label]"
+    for tf in tfs:
+        reason = check_graph_change(tf) if isinstance(tf, dict) and tf.get("k") == "tf" \
+            else "a transform entry is not a 'tf' change"
+        if reason:
+            return reason
+    return None
+
+
 class GraphReplica(FeedReplica):
     """Mirrors the graph published as ``graph/<name>`` into a local graph.
 
@@ -236,14 +305,21 @@ class GraphReplica(FeedReplica):
     """
 
     def __init__(self, bus: Bus, graph: KnowledgeGraph, name: str = "robot", *,
-                 retry_interval: float = 0.2) -> None:
+                 retry_interval: float = 0.2, max_pending: int = 100_000) -> None:
         self.graph = graph
         self.name = name
         self.errors: list[str] = []
         self._nodes: set[str] = set()
         self._arcs: set[tuple[str, str, str]] = set()
         self._tfs: dict[str, str] = {}  # child -> parent, of transforms this replica set
-        super().__init__(bus, graph_topic(name), retry_interval=retry_interval)
+        super().__init__(bus, graph_topic(name), retry_interval=retry_interval,
+                         max_pending=max_pending)
+
+    def _check_change(self, change: dict[str, Any]) -> str | None:
+        return check_graph_change(change)
+
+    def _check_state(self, state: dict[str, Any]) -> str | None:
+        return check_graph_state(state)
 
     # ------------------------------------------------------------------------ applying
     def _apply(self, change: dict[str, Any]) -> None:

@@ -17,6 +17,7 @@ Wire format (JSON), one change per delta::
 from __future__ import annotations
 
 import logging
+import math
 from typing import Any
 
 from cogarch.components import Component
@@ -99,6 +100,52 @@ class KnowledgePublisher:
         })
 
 
+def _names(value: Any) -> bool:
+    return isinstance(value, list) and all(isinstance(v, str) and 0 < len(v) <= 256 for v in value)
+
+
+def _name(value: Any) -> bool:
+    return isinstance(value, str) and 0 < len(value) <= 256
+
+
+def check_kb_change(change: dict[str, Any]) -> str | None:
+    """Why a received knowledge-base change is malformed, or None."""
+    kind = change.get("k")
+    if kind in ("inst", "inst-"):
+        ok = _name(change.get("n")) and (kind == "inst-" or _name(change.get("t")))
+    elif kind in ("fact", "fact-"):
+        ok = _name(change.get("p")) and _names(change.get("a"))
+    elif kind in ("fn", "fn-"):
+        value = change.get("v")
+        ok = _name(change.get("n")) and _names(change.get("a")) and (
+            kind == "fn-" or (isinstance(value, (int, float)) and not isinstance(value, bool)
+                              and math.isfinite(value)))
+    elif kind == "goals":
+        ok = _names(change.get("g"))
+    else:
+        return f"unknown change kind {kind!r}"
+    return None if ok else f"a '{kind}' change with missing or mistyped fields"
+
+
+def check_kb_state(state: dict[str, Any]) -> str | None:
+    """Why a received knowledge-base snapshot is malformed, or None."""
+    instances, facts = state.get("instances"), state.get("facts")
+    functions, goals = state.get("functions"), state.get("goals")
+    if not isinstance(instances, dict) or not all(
+            _name(k) and _name(v) for k, v in instances.items()):
+        return "'instances' is not an object of names to types"
+    if not isinstance(facts, list) or not all(
+            isinstance(f, list) and len(f) == 2 and _name(f[0]) and _names(f[1]) for f in facts):
+        return "'facts' is not a list of [predicate, [arguments]]"
+    if not isinstance(functions, list) or not all(
+            isinstance(f, list) and len(f) == 3 and check_kb_change(
+                {"k": "fn", "n": f[0], "a": f[1], "v": f[2]}) is None for f in functions):
+        return "'functions' is not a list of [name, [arguments], value]"
+    if not _names(goals):
+        return "'goals' is not a list of condition texts"
+    return None
+
+
 class KnowledgeReplica(FeedReplica):
     """Mirrors the knowledge base published as ``kb/<name>`` into a local one (same domain).
 
@@ -117,6 +164,12 @@ class KnowledgeReplica(FeedReplica):
         self.name = name
         self.errors: list[str] = []
         super().__init__(bus, kb_topic(name), retry_interval=retry_interval)
+
+    def _check_change(self, change: dict[str, Any]) -> str | None:
+        return check_kb_change(change)
+
+    def _check_state(self, state: dict[str, Any]) -> str | None:
+        return check_kb_state(state)
 
     def _apply(self, change: dict[str, Any]) -> None:
         kb = self.kb

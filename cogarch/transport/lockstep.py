@@ -42,7 +42,7 @@ from cogarch.knowledge_graph.graph import GraphEvent, KnowledgeGraph
 from cogarch.knowledge_graph.transforms import Transform
 from cogarch.tier4_skills.people.field_of_view import SensorView
 from cogarch.tier4_skills.people.skill import PeopleDetectorSkill, sensor_view_of
-from cogarch.transport.bus import PROCESS_TOKEN_PREFIX, Bus, TransportError, check_name
+from cogarch.transport.bus import Bus, TransportError, check_name, process_token_expr
 from cogarch.transport.graph_replication import to_json
 from cogarch.transport.remote_robot import decode_observation, encode_observation
 
@@ -320,7 +320,7 @@ def serve_tracker(port: int, robot_process: str = "main", process_id: str = TRAC
     with ZenohBus(process_id, connect=[loopback(port)]) as bus:
         host = LockstepHost(bus)
         seen = threading.Event()
-        bus.watch_tokens(f"{PROCESS_TOKEN_PREFIX}/{robot_process}",
+        bus.watch_tokens(process_token_expr(robot_process),
                          lambda key: seen.set(), lambda key: gone.set())
         if not seen.wait(ready_timeout):
             print(f"tracker: process '{robot_process}' never appeared", file=sys.stderr)

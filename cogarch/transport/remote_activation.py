@@ -12,15 +12,23 @@ activations when
 - no heartbeat came from it within the host's ``lease`` seconds: a process whose runtime
   stopped ticking is hung even if its transport threads still answer.
 
-The stand-in fails (so that its own activators hear ``on_dependency_failed``) when the host
-refuses, does not answer in time, disappears, reports that the real component failed, or
+Every process is known by its process id *and* the random run id of its bus: two processes
+given the same id (two hosts whose ``<host>-<pid>`` coincide, two copies started as ``main``)
+hold separate activations, are released separately, and are reported as a conflict.
+
+When the host disappears (it died, restarted, or the network split), the stand-in does not
+fail at once: its link is *lost*, its activators hear ``on_dependency_lost(name, reason)``
+(when they define it), and it asks again as soon as a host of that name is back; once the
+activation is re-established they hear ``on_dependency_restored(name)``. It fails (so that
+its activators hear ``on_dependency_failed``) when the host refuses, does not answer in time,
+stays away longer than ``recovery_timeout``, reports that the real component failed, or
 released the activation. Keys, for host ``H`` and component ``C``::
 
     cogarch/activation/H/request     queryable  {"op": "activate"|"deactivate", "component": C,
-                                                 "process": P, "activator": A}
+                                                 "process": P, "run": R, "activator": A}
     cogarch/activation/H/events/C    publications  {"kind": ..., "detail": ..., "activator": ...}
-    cogarch/heartbeat/P              publications from the activating process P
-    cogarch/process/P                liveliness token of every bus
+    cogarch/heartbeat/P/R            publications from run R of the activating process P
+    cogarch/process/P/R              liveliness token of every bus
 """
 
 from __future__ import annotations
@@ -36,7 +44,8 @@ from typing import Any
 
 from cogarch.components import Component, ComponentState
 from cogarch.errors import CogarchError
-from cogarch.transport.bus import PROCESS_TOKEN_PREFIX, Bus, Handle, Request, check_name
+from cogarch.transport.bus import (Bus, Handle, Request, check_name, parse_process_token,
+                                   process_token_expr)
 
 ACTIVATION_PREFIX = "cogarch/activation"
 HEARTBEAT_PREFIX = "cogarch/heartbeat"
@@ -45,9 +54,15 @@ REMOTE_PREFIX = "remote:"
 log = logging.getLogger(__name__)
 
 
-def remote_activator(process_id: str, component: str) -> str:
-    """The activator name the host records for ``component`` of process ``process_id``."""
-    return f"{REMOTE_PREFIX}{process_id}/{component}"
+_MAX_PENDING = 1000  # activation requests queued before the host refuses more
+
+#: One run of a process: (process id, run id).
+Run = tuple[str, str]
+
+
+def remote_activator(process_id: str, run_id: str, component: str) -> str:
+    """The activator name the host records for ``component`` of run ``run_id`` of a process."""
+    return f"{REMOTE_PREFIX}{process_id}@{run_id}/{component}"
 
 
 def request_key(host: str) -> str:
@@ -96,9 +111,11 @@ class ActivationHost(Component):
         self.releases: list[Release] = []
         self._lock = threading.Lock()
         self._requests: deque[Request] = deque()
-        self._lost: deque[str] = deque()
-        self._heard: dict[str, float] = {}      # process -> monotonic time of its last sign
-        self._held: dict[str, set[tuple[str, str]]] = {}  # process -> (component, activator)
+        self._lost: deque[Run] = deque()
+        self._heard: dict[Run, float] = {}      # run -> monotonic time of its last sign
+        self._held: dict[Run, set[tuple[str, str]]] = {}  # run -> (component, activator)
+        self._alive: dict[str, set[str]] = {}   # process id -> its live run ids
+        self.conflicts: list[str] = []
         self._handles: list[Handle] = []
         self._unsubscribe: Any = None
 
@@ -106,8 +123,8 @@ class ActivationHost(Component):
     def host(self) -> str:
         return self.bus.process_id
 
-    def held(self) -> dict[str, list[tuple[str, str]]]:
-        """The remote activations held now: process -> [(component, activator)]."""
+    def held(self) -> dict[Run, list[tuple[str, str]]]:
+        """The remote activations held now: (process, run) -> [(component, activator)]."""
         return {p: sorted(h) for p, h in self._held.items() if h}
 
     # ------------------------------------------------------------------------ lifecycle
@@ -115,8 +132,8 @@ class ActivationHost(Component):
         bus = self.bus
         self._handles = [
             bus.serve(request_key(self.host), self._queue_request),
-            bus.subscribe(f"{HEARTBEAT_PREFIX}/*", self._on_heartbeat),
-            bus.watch_tokens(f"{PROCESS_TOKEN_PREFIX}/*", lambda key: None, self._on_lost),
+            bus.subscribe(f"{HEARTBEAT_PREFIX}/*/*", self._on_heartbeat),
+            bus.watch_tokens(process_token_expr(), self._on_alive, self._on_lost),
         ]
         self._unsubscribe = self.runtime.subscribe(self._on_runtime_event)
 
@@ -126,8 +143,8 @@ class ActivationHost(Component):
             lost, self._lost = list(self._lost), deque()
         for request in requests:
             self._handle(request)
-        for process in lost:
-            self._release(process, "its process left the network (died or disconnected)")
+        for run in lost:
+            self._release(run, "its process left the network (died or disconnected)")
         now = time.monotonic()
         for process, held in list(self._held.items()):
             if held and now - self._heard.get(process, now) > self.lease:
@@ -151,24 +168,47 @@ class ActivationHost(Component):
     # -------------------------------------------------------------- transport threads
     def _queue_request(self, request: Request) -> None:
         with self._lock:
-            self._requests.append(request)
+            full = len(self._requests) >= _MAX_PENDING
+            if not full:
+                self._requests.append(request)
+        if full:  # a flood of requests must not grow without bound
+            request.reply_error(f"activation host '{self.host}' is busy: "
+                                f"{_MAX_PENDING} requests waiting")
+            request.finish()
 
     def _on_heartbeat(self, key: str, payload: bytes) -> None:
-        process = key.rsplit("/", 1)[-1]
+        run = parse_process_token(key)
         with self._lock:
-            self._heard[process] = time.monotonic()
+            if run in self._held:  # only runs holding activations: bounded by them
+                self._heard[run] = time.monotonic()
+
+    def _on_alive(self, key: str) -> None:
+        process, run = parse_process_token(key)
+        with self._lock:
+            runs = self._alive.setdefault(process, set())
+            runs.add(run)
+            several = sorted(runs) if len(runs) > 1 else None
+        if several:
+            message = (f"{len(several)} processes on the network are called '{process}' "
+                       f"(runs {', '.join(several)}); each is tracked on its own, but give "
+                       f"them distinct process ids")
+            log.warning("activation host '%s': %s", self.host, message)
+            self.conflicts.append(message)
 
     def _on_lost(self, key: str) -> None:
+        process, run = parse_process_token(key)
         with self._lock:
-            self._lost.append(key.rsplit("/", 1)[-1])
+            self._alive.get(process, set()).discard(run)
+            self._lost.append((process, run))
 
     # --------------------------------------------------------------- runtime's thread
     def _handle(self, request: Request) -> None:
         try:
             message = json.loads(request.payload)
             op, component = message["op"], message["component"]
-            process, proxy = message["process"], message["activator"]
+            process, proxy, run_id = message["process"], message["activator"], message["run"]
             check_name(process, "process id")
+            check_name(run_id, "run id")
             if op not in ("activate", "deactivate") or not isinstance(component, str) \
                     or not isinstance(proxy, str) or not proxy:
                 raise ValueError(f"bad request {message}")
@@ -176,16 +216,18 @@ class ActivationHost(Component):
             request.reply_error(f"malformed activation request: {exc}")
             request.finish()
             return
-        activator = remote_activator(process, proxy)
+        activator = remote_activator(process, run_id, proxy)
+        run = (process, run_id)
         with self._lock:
-            self._heard[process] = time.monotonic()
-        held = self._held.setdefault(process, set())
+            self._heard[run] = time.monotonic()
+        held = self._held.setdefault(run, set())
         try:
             if op == "activate":
                 instance = self.runtime.activate(component, activator)
                 held.add((component, activator))
                 reply: dict[str, Any] = {"ok": True, "state": instance.state.value,
-                                         "reason": instance.failure_reason, "lease": self.lease}
+                                         "reason": instance.failure_reason, "lease": self.lease,
+                                         "run": self.bus.run_id}
             else:
                 self.runtime.deactivate(component, activator)
                 held.discard((component, activator))
@@ -199,8 +241,8 @@ class ActivationHost(Component):
         finally:
             request.finish()
 
-    def _release(self, process: str, reason: str) -> None:
-        held = self._held.pop(process, set())
+    def _release(self, run: Run, reason: str) -> None:
+        held = self._held.pop(run, set())
         for component, activator in sorted(held):
             log.warning("activation host '%s': releasing %s of '%s': %s",
                         self.host, activator, component, reason)
@@ -208,7 +250,7 @@ class ActivationHost(Component):
             self.runtime.deactivate(component, activator)
             self._publish_event(component, "released", reason, activator)
         with self._lock:
-            self._heard.pop(process, None)
+            self._heard.pop(run, None)
 
     def _on_runtime_event(self, event: Any) -> None:
         if event.kind not in ("failed", "deactivated", "activated"):
@@ -236,54 +278,66 @@ class RemoteComponent(Component):
         bus: the bus to that process.
         remote_name: the component's name in the host, when it differs.
         request_timeout: seconds to wait for the host to answer an activation.
+        recovery_timeout: seconds a lost host may stay away before the stand-in fails
+            (None: wait for it for ever; 0: fail as soon as it is lost).
         rate_hz: how often replies, events and heartbeats are handled.
         dependencies: local components activated with the stand-in.
 
     Attributes:
         remote_state: the real component's state as the host last reported it.
+        link: ``connecting``, ``up`` (the host holds the activation) or ``lost``.
+        host_run: run id of the host process that holds the activation.
+        link_events: ``(time, "lost" | "restored", detail)``, in order.
     """
 
     rate_hz = 10.0
 
     def __init__(self, name: str, *, host: str, bus: Bus, remote_name: str | None = None,
-                 request_timeout: float = 2.0, rate_hz: float | None = None,
+                 request_timeout: float = 2.0, recovery_timeout: float | None = 30.0,
+                 rate_hz: float | None = None,
                  dependencies: tuple[str, ...] | list[str] | None = None) -> None:
         super().__init__(name, rate_hz=rate_hz, dependencies=dependencies)
         self.host = check_name(host, "host process id")
         self.bus = bus
         self.remote_name = check_name(remote_name or name, "component name")
         self.request_timeout = float(request_timeout)
+        self.recovery_timeout = None if recovery_timeout is None else float(recovery_timeout)
         self.remote_state: str | None = None
+        self.link = "connecting"
+        self.host_run: str | None = None
+        self.link_events: list[tuple[float, str, str]] = []
         self._lock = threading.Lock()
         self._inbox: deque[tuple[int, str, Any]] = deque()
         self._generation = 0
         self._handles: list[Handle] = []
         self._beat_every = 0.5
         self._last_beat = -1e9
-        self._host_lost = self._host_seen = self._answered = self._in_flight = False
-        self._since = self._last_step = 0.0
+        self._host_runs: set[str] = set()
+        self._answered = self._in_flight = False
+        self._since = self._last_step = self._lost_at = 0.0
 
     @property
     def activator(self) -> str:
         """The activator name the host records for this stand-in."""
-        return remote_activator(self.bus.process_id, self.name)
+        return remote_activator(self.bus.process_id, self.bus.run_id, self.name)
 
     def on_activate(self) -> None:
         self._generation += 1
         generation = self._generation
-        self._host_lost = False
-        self._host_seen = False
+        self._host_runs = set()
         self._answered = False
         self._in_flight = False
+        self.link = "connecting"
+        self.host_run = None
         self._since = self._last_step = time.monotonic()
         self.remote_state = None
         self._handles = [
             self.bus.subscribe(events_key(self.host, self.remote_name),
                                lambda key, payload: self._post(generation, "event", payload)),
             # The request goes once the host is seen: it may start after this process.
-            self.bus.watch_tokens(f"{PROCESS_TOKEN_PREFIX}/{self.host}",
-                                  lambda key: self._post(generation, "host_seen", None),
-                                  lambda key: self._post(generation, "host_lost", None)),
+            self.bus.watch_tokens(process_token_expr(self.host),
+                                  lambda key: self._post(generation, "host_seen", key),
+                                  lambda key: self._post(generation, "host_lost", key)),
         ]
         self._beat()
         self.step()
@@ -293,6 +347,7 @@ class RemoteComponent(Component):
         if now - self._last_step > self.request_timeout / 2:
             # This process was busy (a long activation elsewhere): that is not the host's delay.
             self._since += now - self._last_step
+            self._lost_at += now - self._last_step
         self._last_step = now
         self._beat()
         with self._lock:
@@ -304,9 +359,19 @@ class RemoteComponent(Component):
             if reason is not None:
                 self.fail(reason)
                 return
+        if self.link == "lost":
+            if self.recovery_timeout is not None and \
+                    time.monotonic() - self._lost_at >= self.recovery_timeout:
+                self.fail(f"host process '{self.host}' of '{self.remote_name}' left the network "
+                          f"and did not come back within {self.recovery_timeout:g} s")
+                return
+            if not self._host_runs:
+                return
+            self._since = time.monotonic()  # a host is back: ask it, and time that request
+            self.link = "connecting"
         if self._answered:
             return
-        if self._host_seen and not self._in_flight:
+        if self._host_runs and not self._in_flight:
             self._send_activation()
         if time.monotonic() - self._since > self.request_timeout:
             self.fail(f"no activation host '{self.host}' answered within "
@@ -318,7 +383,7 @@ class RemoteComponent(Component):
         for handle in self._handles:
             handle.close()
         self._handles = []
-        if self._host_seen and not self._host_lost:
+        if self._host_runs:
             # Fire and forget: a host that is gone has released the activation anyway.
             self.bus.query(request_key(self.host), self._request("deactivate"),
                            on_reply=lambda key, payload: None, timeout=self.request_timeout)
@@ -347,32 +412,70 @@ class RemoteComponent(Component):
     def _failure(self, kind: str, value: Any) -> str | None:
         where = f"'{self.remote_name}' on '{self.host}'"
         if kind == "host_seen":
-            self._host_seen = True
+            self._host_runs.add(parse_process_token(value)[1])
         elif kind == "no_answer":
             self._in_flight = False
         elif kind == "reply":
+            try:
+                reply = json.loads(value)
+                lease = float(reply.get("lease", 2.0))
+                state = reply.get("state")
+                host_run = reply.get("run")
+            except (ValueError, TypeError, AttributeError) as exc:
+                return f"host '{self.host}' answered {where} with a malformed reply: {exc!r}"
             self._answered = True
-            reply = json.loads(value)
-            self._beat_every = max(0.05, float(reply.get("lease", 2.0)) / 4)
-            self.remote_state = reply.get("state")
+            self._in_flight = False
+            self._beat_every = max(0.05, min(lease, 60.0) / 4)
+            self.remote_state = state if isinstance(state, str) else None
+            self.host_run = host_run if isinstance(host_run, str) else None
             if self.remote_state == ComponentState.FAILED.value:
                 return f"remote component {where} failed: {reply.get('reason')}"
+            restored = self.link_events and self.link_events[-1][1] == "lost"
+            self.link = "up"
+            if restored:
+                self._tell("restored", f"re-activated on run {self.host_run} of '{self.host}'")
         elif kind == "refused":
             return f"host '{self.host}' refused to activate '{self.remote_name}': {value}"
         elif kind == "host_lost":
-            self._host_lost = True
-            return f"host process '{self.host}' of {where} left the network"
+            run = parse_process_token(value)[1]
+            self._host_runs.discard(run)
+            if self.link == "lost" or (self.host_run is not None and run != self.host_run):
+                return None  # another run of that name: not the one holding the activation
+            if self.recovery_timeout == 0:
+                return f"host process '{self.host}' of {where} left the network"
+            self.link = "lost"
+            self._answered = self._in_flight = False
+            self.remote_state = None
+            self._lost_at = time.monotonic()
+            self._tell("lost", f"host process '{self.host}' of {where} left the network "
+                               f"(died, restarted or cut off); waiting for it to come back")
         elif kind == "event":
-            event = json.loads(value)
-            if event["kind"] == "failed":
+            try:
+                event = json.loads(value)
+                event_kind, detail = event["kind"], event.get("detail")
+            except (ValueError, TypeError, KeyError) as exc:
+                log.warning("stand-in '%s': dropped a malformed event: %r", self.name, exc)
+                return None
+            if event_kind == "failed":
                 self.remote_state = ComponentState.FAILED.value
-                return f"remote component {where} failed: {event['detail']}"
-            if event["kind"] == "released" and event.get("activator") == self.activator:
-                return f"host '{self.host}' released {where}: {event['detail']}"
-            if event["kind"] in ("activated", "deactivated"):
-                self.remote_state = (ComponentState.ACTIVE.value if event["kind"] == "activated"
+                return f"remote component {where} failed: {detail}"
+            if event_kind == "released" and event.get("activator") == self.activator:
+                return f"host '{self.host}' released {where}: {detail}"
+            if event_kind in ("activated", "deactivated"):
+                self.remote_state = (ComponentState.ACTIVE.value if event_kind == "activated"
                                      else ComponentState.INACTIVE.value)
         return None
+
+    def _tell(self, kind: str, detail: str) -> None:
+        """Record a lost / restored link and tell the activators that want to know."""
+        self.link_events.append((self.now, kind, detail))
+        log.warning("stand-in '%s': %s", self.name, detail)
+        hook = "on_dependency_lost" if kind == "lost" else "on_dependency_restored"
+        components = self.runtime.components
+        for activator in self.runtime.activators(self.name):
+            method = getattr(components.get(activator), hook, None)
+            if method is not None:
+                method(self.name, detail) if kind == "lost" else method(self.name)
 
     def _post(self, generation: int, kind: str, value: Any) -> None:
         with self._lock:
@@ -382,11 +485,12 @@ class RemoteComponent(Component):
         now = time.monotonic()
         if now - self._last_beat >= self._beat_every:
             self._last_beat = now
-            self.bus.publish(f"{HEARTBEAT_PREFIX}/{self.bus.process_id}", b"")
+            self.bus.publish(f"{HEARTBEAT_PREFIX}/{self.bus.process_id}/{self.bus.run_id}", b"")
 
     def _request(self, op: str) -> bytes:
         return json.dumps({"op": op, "component": self.remote_name,
-                           "process": self.bus.process_id, "activator": self.name}).encode()
+                           "process": self.bus.process_id, "run": self.bus.run_id,
+                           "activator": self.name}).encode()
 
 
 def serve_activations(runtime: Any, bus: Bus, *, lease: float = 2.0) -> ActivationHost:

@@ -8,7 +8,16 @@ usual (``map -> odom -> base_link``, replicated by :mod:`graph_replication`). Ke
 robot's process ``P``::
 
     cogarch/robot/P/sensing    {"t": time, "people": [...], "scan": {...}, "heard": [...]}
-    cogarch/robot/P/command    {"op": "velocity", "linear": v, "angular": w} | {"op": "say", ...}
+    cogarch/robot/P/command    {"op": "velocity", "linear": v, "angular": w, "from": C}
+                               | {"op": "say", "text": ..., "to": ..., "from": C}
+
+A feed obeys only the controllers it is given (process ids; none by default: the robot does
+not move for whoever can reach the bus) and only commands that pass their checks: a known
+``op``, finite speeds within ``max_linear`` / ``max_angular``, text of bounded length. Anything
+else is dropped, counted in :attr:`RobotFeed.refused` and logged once per reason. The
+``from`` field is what the sender claims: only authentication (mutual TLS, with access
+control giving the command key to the controller's certificate alone, docs/transport.md)
+makes it true on a shared network.
 
 Only the streams a feed is asked to forward are read from its robot: an adapter's
 ``people_observations()`` and ``heard()`` hand out each item once, so the process that reads
@@ -19,6 +28,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import logging
 import math
 import threading
 from collections import deque
@@ -35,6 +45,10 @@ from cogarch.transport.graph_replication import to_json
 
 ROBOT_PREFIX = "cogarch/robot"
 STREAMS = ("people", "laser", "heard")
+_MAX_COMMANDS = 100    # commands queued between two ticks; more are refused
+_MAX_TEXT = 2000       # characters a remote 'say' may have
+
+log = logging.getLogger(__name__)
 
 
 def sensing_key(robot_process: str) -> str:
@@ -70,8 +84,14 @@ class RobotFeed(Component):
     Args:
         bus: where to publish (as this bus's process id).
         streams: what to forward: any of ``"people"``, ``"laser"``, ``"heard"``.
+        controllers: process ids whose commands are obeyed (none by default).
+        max_linear, max_angular: largest speed commands accepted (m/s, rad/s); larger ones
+            are refused, not clamped (a sender asking for more is wrong or hostile).
         name: component name (default ``robot_feed``).
         rate_hz: publications per second (the simulator's rate is a good choice).
+
+    Attributes:
+        refused: commands dropped, by reason.
 
     Raises:
         ValueError: an unknown stream.
@@ -81,13 +101,19 @@ class RobotFeed(Component):
     rate_hz = 20.0
 
     def __init__(self, bus: Bus, *, streams: Sequence[str] = ("people",),
-                 name: str | None = None, rate_hz: float | None = None) -> None:
+                 controllers: Sequence[str] = (), max_linear: float = 1.0,
+                 max_angular: float = 2.0, name: str | None = None,
+                 rate_hz: float | None = None) -> None:
         super().__init__(name, rate_hz=rate_hz)
         unknown = sorted(set(streams) - set(STREAMS))
         if unknown:
             raise ValueError(f"robot_feed: unknown stream(s) {unknown}; known: {list(STREAMS)}")
         self.bus = bus
         self.streams = tuple(streams)
+        self.controllers = frozenset(check_name(c, "controller process id") for c in controllers)
+        self.max_linear = float(max_linear)
+        self.max_angular = float(max_angular)
+        self.refused: dict[str, int] = {}
         self._commands: deque[dict[str, Any]] = deque()
         self._lock = threading.Lock()
         self._handle: Any = None
@@ -102,10 +128,10 @@ class RobotFeed(Component):
         with self._lock:
             commands, self._commands = list(self._commands), deque()
         for command in commands:
-            if command.get("op") == "velocity":
+            if command["op"] == "velocity":
                 robot.send_velocity(float(command["linear"]), float(command["angular"]))
-            elif command.get("op") == "say":
-                robot.say(str(command["text"]), command.get("to"))
+            else:
+                robot.say(command["text"], command.get("to"))
         message: dict[str, Any] = {"t": self.now, "base_frame": robot.base_frame,
                                    "radius": robot.radius}
         if "people" in self.streams:
@@ -128,8 +154,49 @@ class RobotFeed(Component):
             self._handle = None
 
     def _on_command(self, key: str, payload: bytes) -> None:
+        try:
+            command = json.loads(payload)
+        except (ValueError, UnicodeDecodeError):
+            command = None
+        reason = self.check_command(command)
         with self._lock:
-            self._commands.append(json.loads(payload))
+            if reason is None and len(self._commands) >= _MAX_COMMANDS:
+                reason = f"more than {_MAX_COMMANDS} commands waiting"
+            if reason is None:
+                self._commands.append(command)
+                return
+            self.refused[reason] = self.refused.get(reason, 0) + 1
+            first = self.refused[reason] == 1
+        if first:
+            log.warning("robot_feed '%s': refused a command: %s (further ones are counted)",
+                        self.bus.process_id, reason)
+
+    def check_command(self, command: Any) -> str | None:
+        """Why ``command`` must not reach the robot, or None."""
+        if not isinstance(command, dict):
+            return "not a JSON object"
+        sender = command.get("from")
+        if sender not in self.controllers:
+            return f"'{sender}' is not one of this robot's controllers {sorted(self.controllers)}"
+        op = command.get("op")
+        if op == "velocity":
+            linear, angular = command.get("linear"), command.get("angular")
+            for value, limit, what in ((linear, self.max_linear, "linear"),
+                                       (angular, self.max_angular, "angular")):
+                if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                        or not math.isfinite(value):
+                    return f"{what} speed {value!r} is not a finite number"
+                if abs(value) > limit:
+                    return f"{what} speed {value} is beyond the limit {limit}"
+            return None
+        if op == "say":
+            text, to = command.get("text"), command.get("to")
+            if not isinstance(text, str) or len(text) > _MAX_TEXT:
+                return f"'say' text is not a string of at most {_MAX_TEXT} characters"
+            if to is not None and not isinstance(to, str):
+                return "'say' addressee is not a string"
+            return None
+        return f"unknown command {op!r}"
 
 
 class RemoteRobot:
@@ -150,6 +217,7 @@ class RemoteRobot:
         self.base_frame = "base_link"
         self.radius = 0.0
         self.received = 0
+        self.dropped = 0
         self._lock = threading.Lock()
         self._people: list[PersonObservation] | None = None
         self._scan: LaserScan | None = None
@@ -180,14 +248,24 @@ class RemoteRobot:
         self._handle.close()
 
     def _command(self, command: dict[str, Any]) -> None:
+        command["from"] = self.bus.process_id
         self.bus.publish(self._command_key, json.dumps(command).encode())
 
     def _on_sensing(self, key: str, payload: bytes) -> None:
-        message = json.loads(payload)
-        people = [decode_observation(p) for p in message.get("people", ())] \
-            if "people" in message else None
-        scan = message.get("scan")
-        heard = [Utterance(**u) for u in message.get("heard", ())]
+        try:
+            message = json.loads(payload)
+            people = [decode_observation(p) for p in message.get("people", ())] \
+                if "people" in message else None
+            scan = message.get("scan")
+            heard = [Utterance(**u) for u in message.get("heard", ())][:_MAX_COMMANDS]
+            if scan is not None and not isinstance(scan.get("ranges"), list):
+                raise TypeError("scan ranges are not a list")
+        except (ValueError, TypeError, KeyError, AttributeError, UnicodeDecodeError) as exc:
+            self.dropped += 1
+            if self.dropped == 1:
+                log.warning("remote robot '%s': dropped a malformed sensing message: %r "
+                            "(further ones are counted)", self.robot_process, exc)
+            return
         with self._lock:
             self.received += 1
             self.base_frame = message.get("base_frame", self.base_frame)
@@ -198,3 +276,4 @@ class RemoteRobot:
                 ranges = np.array([math.inf if r is None else r for r in scan.pop("ranges")])
                 self._scan = LaserScan(ranges=ranges, **scan)
             self._heard.extend(heard)
+            del self._heard[:-_MAX_COMMANDS]  # nobody reading: keep the latest only

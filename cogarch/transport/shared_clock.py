@@ -14,7 +14,7 @@ import threading
 import time
 
 from cogarch.components import Component
-from cogarch.transport.bus import PROCESS_TOKEN_PREFIX, Bus, TransportError, check_name
+from cogarch.transport.bus import Bus, TransportError, check_name, process_token_expr
 
 CLOCK_PREFIX = "cogarch/clock"
 
@@ -68,7 +68,7 @@ class FollowedClock:
         self._changed = threading.Condition()
         self._handles = [
             bus.subscribe(clock_key(source), self._on_time),
-            bus.watch_tokens(f"{PROCESS_TOKEN_PREFIX}/{source}", lambda key: None, self._on_gone),
+            bus.watch_tokens(process_token_expr(source), lambda key: None, self._on_gone),
         ]
 
     def now(self) -> float:

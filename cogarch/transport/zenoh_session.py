@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import atexit
 import json
+import logging
 import re
 import socket
 import threading
@@ -21,13 +22,18 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from cogarch.errors import ConfigError
-from cogarch.transport.bus import (PROCESS_TOKEN_PREFIX, Handle, RequestHandler, SampleCallback,
-                                   TransportError, check_key, check_name, default_process_id)
+from cogarch.transport.namespace import Namespaced, namespace_prefix
+from cogarch.transport.settings import TlsFiles, access_control_config, is_loopback
+from cogarch.transport.bus import (Handle, RequestHandler, SampleCallback, TransportError,
+                                   check_key, check_name, default_process_id, new_run_id,
+                                   process_token)
 
 #: zenoh's own default port, used when a locator names none.
 DEFAULT_PORT = 7447
 
 _ENDPOINT = re.compile(r"^(tcp|udp|quic|tls|ws|unixsock-stream)/.+$")
+
+log = logging.getLogger(__name__)
 
 
 def require_zenoh() -> Any:
@@ -62,21 +68,37 @@ class ZenohSettings:
     """How a process joins the zenoh network.
 
     Attributes:
-        listen: locators to accept connections on; loopback on a free port by default, so
-            peers found by gossip can connect (never every interface unless listed here).
+        listen: locators to accept connections on; loopback on a free port by default
+            (``tcp/127.0.0.1:0``, or ``tls/127.0.0.1:0`` with ``tls``), so peers found by
+            gossip can connect (never every interface unless listed here).
         connect: locators of peers to connect to (retried until they come up).
         lease: seconds after which a silent peer (dead, hung, cut off) is declared gone and
             its liveliness tokens dropped.
         multicast_scouting: find peers by UDP multicast (off: only configured locators and
             the gossip of connected peers are used).
+        tls: this process's certificates: every link is then mutual TLS (use ``tls/``
+            locators); None: plain TCP, which is only allowed on loopback.
+        peers: certificate common name -> key expressions that peer may write (zenoh access
+            control; every listed peer may read everything; unlisted ones nothing). None: no
+            access control (any peer the CA signed may do anything).
+        insecure: allow listening on a non-loopback interface without TLS (warned about).
+        robot, domain: the namespace ``<domain>/<robot>/`` :func:`open_bus` puts before
+            every key (None: no namespace).
     """
 
-    listen: list[str] = field(default_factory=lambda: ["tcp/127.0.0.1:0"])
+    listen: list[str] | None = None
     connect: list[str] = field(default_factory=list)
     lease: float = 2.0
     multicast_scouting: bool = False
+    tls: TlsFiles | None = None
+    peers: dict[str, list[str]] | None = None
+    insecure: bool = False
+    robot: str | None = None
+    domain: int = 0
 
     def __post_init__(self) -> None:
+        if self.listen is None:
+            self.listen = ["tls/127.0.0.1:0" if self.tls is not None else "tcp/127.0.0.1:0"]
         for key in ("listen", "connect"):
             value = getattr(self, key)
             if isinstance(value, str) or not isinstance(value, Sequence):
@@ -90,6 +112,46 @@ class ZenohSettings:
         if not isinstance(self.lease, (int, float)) or not 0.1 <= self.lease <= 600:
             raise ConfigError(f"expected seconds between 0.1 and 600, got {self.lease!r}",
                               key="lease")
+        for endpoint in self.listen + self.connect:
+            if endpoint.startswith("tls/") and self.tls is None:
+                raise ConfigError(f"'{endpoint}' is a TLS locator but no certificates are set "
+                                  f"(tls: ca, certificate, private_key)", key="tls")
+        exposed = [e for e in self.listen if not is_loopback(e) and not e.startswith("tls/")]
+        if self.tls is not None and not self.insecure:
+            plain = [e for e in self.listen if not e.startswith("tls/")]
+            if plain:
+                raise ConfigError(f"with certificates set, listen on 'tls/' locators only: "
+                                  f"{plain} would let any local process in without one "
+                                  f"(or set 'insecure: true')", key="listen")
+        if exposed and self.insecure:
+            log.warning("zenoh settings listen on %s WITHOUT authentication (insecure: true): "
+                        "anyone who reaches it can write the graph and command the robot",
+                        exposed)
+        elif exposed:
+            raise ConfigError(
+                f"refusing to listen on {exposed} without authentication: any machine that "
+                f"reaches it could rewrite the graph and drive the robot. Use 'tls/' locators "
+                f"with certificates (docs/transport.md), or set 'insecure: true' on a network "
+                f"you trust", key="listen")
+        if self.peers is not None:
+            if self.tls is None:
+                raise ConfigError("access control names peers by their certificate: set tls "
+                                  "too", key="peers")
+            for name, writes in self.peers.items():
+                if isinstance(writes, str) or not isinstance(writes, Sequence) or \
+                        not all(isinstance(w, str) and w for w in writes):
+                    raise ConfigError(f"expected a list of key expressions peer '{name}' may "
+                                      f"write, got {writes!r}", key=f"peers.{name}")
+        if self.robot is not None:
+            try:
+                namespace_prefix(self.robot, self.domain)
+            except TransportError as exc:
+                raise ConfigError(str(exc), key="robot") from None
+
+    @property
+    def authenticated(self) -> bool:
+        """Whether peers must show a certificate signed by our CA (mutual TLS)."""
+        return self.tls is not None
 
     def to_config(self) -> Any:
         """The ``zenoh.Config`` these settings describe."""
@@ -105,6 +167,11 @@ class ZenohSettings:
         # Retry quickly: a restarted process is found again within about half a second.
         config.insert_json5("connect/retry", json.dumps(
             {"period_init_ms": 100, "period_max_ms": 500, "period_increase_factor": 2}))
+        if self.tls is not None:
+            self.tls.check()
+            config.insert_json5("transport/link/tls", json.dumps(self.tls.zenoh_config()))
+        if self.peers is not None:
+            config.insert_json5("access_control", json.dumps(access_control_config(self.peers)))
         return config
 
 
@@ -187,6 +254,7 @@ class ZenohBus:
         if settings is not None and options:
             raise TypeError("give either settings or options, not both")
         self.process_id = check_name(process_id or default_process_id(), "process id")
+        self.run_id = new_run_id()
         self.settings = settings if settings is not None else ZenohSettings(**options)
         zenoh = require_zenoh()
         self._zenoh = zenoh
@@ -201,7 +269,7 @@ class ZenohBus:
         self._closed = False
         with _open_lock:
             _open_buses.add(self)
-        self._presence = self.declare_token(f"{PROCESS_TOKEN_PREFIX}/{self.process_id}")
+        self._presence = self.declare_token(process_token(self.process_id, self.run_id))
 
     # -------------------------------------------------------------------------- messages
     def publish(self, key: str, payload: bytes) -> None:
@@ -312,3 +380,15 @@ class ZenohBus:
     def __repr__(self) -> str:
         return (f"<ZenohBus '{self.process_id}' listen={self.settings.listen} "
                 f"connect={self.settings.connect}{' closed' if self._closed else ''}>")
+
+
+def open_bus(process_id: str | None = None, settings: ZenohSettings | None = None) -> Any:
+    """A zenoh bus from ``settings``, inside its namespace when they name a robot.
+
+    Closing the returned bus closes the session too.
+    """
+    settings = settings if settings is not None else ZenohSettings()
+    bus = ZenohBus(process_id, settings)
+    if settings.robot is None:
+        return bus
+    return Namespaced(bus, settings.robot, settings.domain, owns_bus=True)
