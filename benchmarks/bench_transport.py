@@ -1,9 +1,16 @@
-"""Knowledge-graph replication across two processes on zenoh loopback: latency and throughput.
+"""Knowledge-graph replication across two processes on zenoh loopback, beside raw zenoh.
 
 The owner (this process) changes a node of its graph; a replica in a second process applies
 the delta to its own graph. Latency is the time from ``update_node`` in the owner to the change
-being in the replica's graph, measured with CLOCK_MONOTONIC, which both processes share. The
-same measurements over the in-process bus are the reference, taken in the same run.
+being in the replica's graph, measured with CLOCK_MONOTONIC, which both processes share. In the
+same run and between the same two processes, raw zenoh ``put`` of a payload of the same size to
+a plain subscriber is the reference, and everything is measured twice: plain TCP, and mutual TLS
+with access control (a throw-away CA). Rows:
+
+- latency at 1,000 updates/s (median, p99), graph and raw zenoh, TLS off and on;
+- no drops at a sustained 10,000 updates/s; throughput of a burst of 20,000 updates;
+- a late joiner syncing a 50,000-node graph (from creating the replica to the graph in place);
+- JSON against msgpack for the deltas (size, encode + decode time), in this process.
 """
 
 from __future__ import annotations
@@ -12,59 +19,81 @@ import json
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
+from pathlib import Path
 from typing import Any
 
 from cogarch.knowledge_graph.graph import GraphEvent, KnowledgeGraph
-from cogarch.transport.bus import InProcessBus, InProcessNetwork
 from cogarch.transport.graph_replication import GraphPublisher, GraphReplica
 
 NODE = "person_1"
+RAW_KEY = "bench/raw"
+BIG = 50_000
 
 
 class _Recorder:
     """Listens to the replica's graph: when each change to the benchmark node landed."""
 
     def __init__(self, graph: KnowledgeGraph) -> None:
-        self.latencies_ns: list[int] = []
-        self.count = 0       # throughput changes applied one by one (not through a snapshot)
-        self.expected = -1
-        self.last_i = -1
-        self.last_ns = 0
+        self.latencies_ns: dict[str, list[int]] = {}
+        self.counts: dict[str, int] = {}
+        self.last_ns: dict[str, int] = {}
+        self.done = False
         graph.subscribe(self._on_event)
-        self._graph = graph
 
     def _on_event(self, event: GraphEvent) -> None:
         if event.node != NODE or event.kind != "update":
             return
         now = time.monotonic_ns()
-        attrs = event.attrs
-        if attrs.get("phase") == "latency":
-            self.latencies_ns.append(now - attrs["sent_ns"])
-        elif attrs.get("phase") == "throughput":
-            self.count += 1
-            self.expected = attrs["n"]
-            self.last_i = attrs["i"]
-            self.last_ns = now
-
-    @property
-    def finished(self) -> bool:
-        """The last throughput change is in the graph (one by one or by a resync)."""
-        return self.last_i == self.expected - 1
+        phase = event.attrs["phase"]
+        if phase == "end":
+            self.done = True
+            return
+        self.latencies_ns.setdefault(phase, []).append(now - event.attrs["sent_ns"])
+        self.counts[phase] = self.counts.get(phase, 0) + 1
+        self.last_ns[phase] = now
 
 
-def _change(graph: KnowledgeGraph, phase: str, i: int, n: int) -> None:
+def _change(graph: KnowledgeGraph, phase: str, i: int) -> None:
     # A realistic person update: what the people tracker writes every tick.
-    graph.update_node(NODE, phase=phase, i=i, n=n, sent_ns=time.monotonic_ns(),
+    graph.update_node(NODE, phase=phase, i=i, sent_ns=time.monotonic_ns(),
                       mood="negative", confidence=0.87, last_seen=i * 0.1,
                       velocity=[0.31, -0.12], mood_observed=True)
 
 
-def replica_main(port: int) -> None:
-    """The second process: mirror graph 'bench' and report what was measured."""
-    from cogarch.transport.zenoh_session import ZenohBus, loopback
+def _settings(port: int, tls_dir: str | None, name: str, listen: bool) -> Any:
+    from cogarch.transport.settings import TlsFiles
+    from cogarch.transport.zenoh_session import ZenohSettings
 
-    with ZenohBus("bench-replica", connect=[loopback(port)]) as bus:
+    scheme = "tls" if tls_dir else "tcp"
+    locator = f"{scheme}/127.0.0.1:{port}"
+    options: dict[str, Any] = {"listen": [locator] if listen else None,
+                               "connect": [] if listen else [locator]}
+    if tls_dir:
+        d = Path(tls_dir)
+        options["tls"] = TlsFiles(d / "ca.pem", d / f"{name}.pem", d / f"{name}-key.pem")
+        options["peers"] = {"owner": ["**"], "replica": ["cogarch/heartbeat/**"],
+                            "late": ["cogarch/heartbeat/**"]}
+    return ZenohSettings(**options)
+
+
+def _wait_connected(bus: Any, timeout: float = 10.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not list(bus.zenoh_session.info.peers_zid()):
+        if time.monotonic() > deadline:
+            raise RuntimeError("never connected to the owner")
+        time.sleep(0.01)
+
+
+def replica_main(port: int, tls_dir: str | None) -> None:
+    """The second process: mirror graph 'bench', take raw puts, report what was measured."""
+    from cogarch.transport.zenoh_session import ZenohBus
+
+    with ZenohBus("bench-replica", _settings(port, tls_dir, "replica", listen=False)) as bus:
+        raw: list[int] = []
+        bus.zenoh_session.declare_subscriber(RAW_KEY, lambda sample: raw.append(
+            time.monotonic_ns() - int.from_bytes(sample.payload.to_bytes()[:8], "little")))
         graph = KnowledgeGraph()
         recorder = _Recorder(graph)
         replica = GraphReplica(bus, graph, "bench")
@@ -73,89 +102,209 @@ def replica_main(port: int) -> None:
             return
         print(json.dumps({"event": "synced"}), flush=True)
         deadline = time.monotonic() + 120.0
-        while not recorder.finished and time.monotonic() < deadline:
+        while not recorder.done and time.monotonic() < deadline:
             replica.feed.wait(0.05)
             replica.poll()
         print(json.dumps({"event": "done", "latencies_ns": recorder.latencies_ns,
-                          "count": recorder.count, "finished": recorder.finished,
-                          "last_ns": recorder.last_ns, "snapshots": replica.feed.snapshots,
-                          "gaps": replica.feed.gaps, "errors": replica.errors}), flush=True)
+                          "counts": recorder.counts, "last_ns": recorder.last_ns,
+                          "raw_ns": raw, "snapshots": replica.feed.snapshots,
+                          "gaps": replica.feed.gaps, "overflows": replica.feed.overflows,
+                          "dropped": sum(replica.feed.dropped.values()),
+                          "errors": list(replica.errors)}), flush=True)
 
 
-def _across_processes(latency_samples: int, updates: int) -> dict[str, Any]:
-    from cogarch.transport.zenoh_session import ZenohBus, loopback, pick_free_port
+def late_main(port: int, tls_dir: str | None) -> None:
+    """A late joiner: connect, then time mirroring the owner's 50,000-node graph 'big'."""
+    from cogarch.transport.zenoh_session import ZenohBus
 
+    opened = time.monotonic()
+    with ZenohBus("bench-late", _settings(port, tls_dir, "late", listen=False)) as bus:
+        _wait_connected(bus)
+        started = time.monotonic()
+        graph = KnowledgeGraph()
+        replica = GraphReplica(bus, graph, "big")
+        synced = replica.wait_synced(timeout=30.0)
+        took = time.monotonic() - started
+        print(json.dumps({"synced": synced, "seconds": took, "nodes": len(graph.nodes()),
+                          "with_session_s": time.monotonic() - opened}), flush=True)
+        replica.close()
+
+
+def _paced(graph: KnowledgeGraph, phase: str, rate: float, count: int) -> None:
+    """``count`` updates at ``rate`` per second (sleep, then spin the last fraction of a ms)."""
+    period = 1e9 / rate
+    start = time.monotonic_ns()
+    for i in range(count):
+        due = start + int(i * period)
+        left = due - time.monotonic_ns()
+        if left > 400_000:
+            time.sleep((left - 300_000) / 1e9)
+        while time.monotonic_ns() < due:
+            pass
+        _change(graph, phase, i)
+
+
+def _raw_paced(session: Any, rate: float, count: int, size: int) -> None:
+    period = 1e9 / rate
+    start = time.monotonic_ns()
+    pad = b"x" * max(0, size - 8)
+    for i in range(count):
+        due = start + int(i * period)
+        left = due - time.monotonic_ns()
+        if left > 400_000:
+            time.sleep((left - 300_000) / 1e9)
+        while time.monotonic_ns() < due:
+            pass
+        session.put(RAW_KEY, time.monotonic_ns().to_bytes(8, "little") + pad)
+
+
+def _big_graph() -> KnowledgeGraph:
+    graph = KnowledgeGraph()
+    for i in range(BIG):
+        graph.add_node(f"person_{i}", "person", mood="neutral", confidence=0.5,
+                       last_seen=i * 0.1, velocity=[0.0, 0.0])
+    return graph
+
+
+def _one_setting(tls_dir: str | None, quick: bool) -> dict[str, Any]:
+    from cogarch.transport.zenoh_session import ZenohBus, pick_free_port
+
+    latency_n = 1000 if quick else 3000
+    sustained_n = 5000 if quick else 20000
+    burst_n = 20000
     port = pick_free_port()
     graph = KnowledgeGraph()
     graph.add_node(NODE, "person", phase="setup")
-    with ZenohBus("bench-owner", listen=[loopback(port)]) as bus:
-        GraphPublisher(bus, graph, "bench")
-        child = subprocess.Popen([sys.executable, __file__, "--replica", str(port)],
-                                 stdout=subprocess.PIPE, text=True)
+    with ZenohBus("bench-owner", _settings(port, tls_dir, "owner", listen=True)) as bus:
+        publisher = GraphPublisher(bus, graph, "bench")
+        child = subprocess.Popen([sys.executable, __file__, "--replica", str(port),
+                                  tls_dir or "-"], stdout=subprocess.PIPE, text=True)
         try:
             if json.loads(child.stdout.readline()).get("event") != "synced":  # type: ignore[union-attr]
                 raise RuntimeError("the replica process did not sync")
-            for i in range(latency_samples):
-                _change(graph, "latency", i, 0)
-                time.sleep(0.002)  # one at a time: latency, not queueing
+            # The size of a real delta, for the raw reference.
+            size = len(json.dumps({"w": publisher.feed.run, "s": 1, "c": {
+                "k": "node", "id": NODE, "a": graph.node(NODE)}}))
+            _raw_paced(bus.zenoh_session, 1000.0, latency_n, size)
+            _paced(graph, "latency", 1000.0, latency_n)
+            _paced(graph, "sustained", 10_000.0, sustained_n)
+            time.sleep(0.2)
             started = time.monotonic_ns()
-            for i in range(updates):
-                _change(graph, "throughput", i, updates)
+            for i in range(burst_n):
+                _change(graph, "burst", i)
             published = time.monotonic_ns()
+            time.sleep(0.5)
+            graph.update_node(NODE, phase="end")
             report = json.loads(child.stdout.readline())  # type: ignore[union-attr]
         finally:
-            child.wait(30)
-    report["started_ns"] = started
-    report["published_ns"] = published
+            child.wait(60)
+        big = _big_graph()
+        big_publisher = GraphPublisher(bus, big, "big")
+        late = subprocess.run([sys.executable, __file__, "--late", str(port), tls_dir or "-"],
+                              capture_output=True, text=True, timeout=120)
+        big_publisher.close()
+        publisher.close()
+    report.update(started_ns=started, published_ns=published, latency_n=latency_n,
+                  sustained_n=sustained_n, burst_n=burst_n, size=size,
+                  late=json.loads(late.stdout.strip().splitlines()[-1]))
     return report
 
 
-def _in_process(latency_samples: int, updates: int) -> dict[str, Any]:
-    network = InProcessNetwork()
-    graph, mirror = KnowledgeGraph(), KnowledgeGraph()
-    graph.add_node(NODE, "person", phase="setup")
-    GraphPublisher(InProcessBus("owner", network), graph, "bench")
-    recorder = _Recorder(mirror)
-    replica = GraphReplica(InProcessBus("replica", network), mirror, "bench")
-    replica.wait_synced(1.0)
-    for i in range(latency_samples):
-        _change(graph, "latency", i, 0)
-        replica.poll()
-    started = time.monotonic_ns()
-    for i in range(updates):
-        _change(graph, "throughput", i, updates)
-    replica.poll()
-    return {"latencies_ns": recorder.latencies_ns, "count": recorder.count,
-            "last_ns": recorder.last_ns, "started_ns": started}
+def _quantile(values: list[int], q: float) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(q * len(ordered)))] / 1e6
+
+
+def _encodings() -> list[dict]:
+    """JSON against msgpack for graph deltas: bytes and encode + decode time per delta."""
+    import msgpack
+
+    graph = KnowledgeGraph()
+    graph.add_node(NODE, "person", mood="negative", confidence=0.87, last_seen=12.3,
+                   velocity=[0.31, -0.12], mood_observed=True)
+    deltas = [{"w": "0123456789abcdef", "s": 1234, "c": {"k": "node", "id": NODE,
+                                                          "a": graph.node(NODE)}},
+              {"w": "0123456789abcdef", "s": 1235, "c": {
+                  "k": "tf", "p": "map", "c": NODE, "st": 12.3,
+                  "m": [1.0, 0.0, 0.0, 3.2, 0.0, 1.0, 0.0, 1.4, 0.0, 0.0, 1.0, 0.0,
+                        0.0, 0.0, 0.0, 1.0]}}]
+    rows = []
+    n = 20000
+    for name, encode, decode in (("json", lambda d: json.dumps(d, separators=(",", ":")).encode(),
+                                  json.loads),
+                                 ("msgpack", msgpack.packb, msgpack.unpackb)):
+        sizes = [len(encode(d)) for d in deltas]
+        started = time.perf_counter()
+        for _ in range(n // len(deltas)):
+            for d in deltas:
+                decode(encode(d))
+        per = (time.perf_counter() - started) / n * 1e6
+        rows.append({"encoding": name, "bytes": sizes, "us": per})
+    return rows
 
 
 def run(quick: bool = False) -> list[dict]:
-    samples, updates = (200, 5000) if quick else (1000, 20000)
-    remote = _across_processes(samples, updates)
-    local = _in_process(samples, updates)
-    if not remote.get("finished"):
-        raise RuntimeError(f"the replica never got the last update: {remote}")
-    median_ms = statistics.median(remote["latencies_ns"]) / 1e6
-    p90_ms = statistics.quantiles(remote["latencies_ns"], n=10)[-1] / 1e6
-    rate = updates / ((remote["last_ns"] - remote["started_ns"]) / 1e9)
-    publish_rate = updates / ((remote["published_ns"] - remote["started_ns"]) / 1e9)
-    local_median_ms = statistics.median(local["latencies_ns"]) / 1e6
-    local_rate = updates / ((local["last_ns"] - local["started_ns"]) / 1e9)
-    return [
-        {"benchmark": "graph update latency across processes (median)", "measured": median_ms,
-         "unit": "ms", "target": "<= 1 ms", "passed": median_ms <= 1.0,
-         "reference": f"p90 {p90_ms:.3f} ms; in-process bus median {local_median_ms:.3f} ms"},
-        {"benchmark": "graph updates replicated across processes", "measured": rate,
-         "unit": "updates/s", "target": ">= 10000 updates/s", "passed": rate >= 10_000,
-         "reference": f"owner publishes {publish_rate:.0f}/s; in-process bus {local_rate:.0f}/s; "
-                      f"{updates - remote['count']} of {updates} dropped under congestion "
-                      f"and recovered by {remote['snapshots'] - 1} resync(s)"},
-    ]
+    from cogarch.transport.certificates import make_test_ca
+
+    results: dict[str, dict[str, Any]] = {"tcp": _one_setting(None, quick)}
+    with tempfile.TemporaryDirectory() as tls_dir:
+        make_test_ca(tls_dir, ["owner", "replica", "late"])
+        results["mTLS+ACL"] = _one_setting(tls_dir, quick)
+    rows: list[dict] = []
+    for label, r in results.items():
+        lat = r["latencies_ns"].get("latency", [])
+        raw = r["raw_ns"]
+        median, p99 = _quantile(lat, 0.5), _quantile(lat, 0.99)
+        rows.append({
+            "benchmark": f"graph update latency at 1,000/s across processes, {label} (median)",
+            "measured": median, "unit": "ms", "target": "<= 0.3 ms", "passed": median <= 0.3,
+            "reference": f"raw zenoh put {r['size']} B at 1,000/s: median "
+                         f"{_quantile(raw, 0.5):.3f} ms, p99 {_quantile(raw, 0.99):.3f} ms "
+                         f"({len(lat)} of {r['latency_n']} updates arrived)"})
+        rows.append({
+            "benchmark": f"graph update latency at 1,000/s across processes, {label} (p99)",
+            "measured": p99, "unit": "ms", "target": "<= 1 ms", "passed": p99 <= 1.0,
+            "reference": f"raw zenoh p99 {_quantile(raw, 0.99):.3f} ms"})
+        sustained = r["counts"].get("sustained", 0)
+        lost = r["sustained_n"] - sustained
+        rows.append({
+            "benchmark": f"updates lost at a sustained 10,000/s, {label}",
+            "measured": lost, "unit": "updates", "target": "0", "passed": lost == 0,
+            "reference": f"{sustained} of {r['sustained_n']} applied one by one; latency "
+                         f"median {_quantile(r['latencies_ns'].get('sustained', [0]), 0.5):.3f}"
+                         f" ms; {r['snapshots'] - 1} resync(s) in the whole run"})
+        burst = r["counts"].get("burst", 0)
+        last = r["last_ns"].get("burst", r["started_ns"])
+        rate = burst / max(1e-9, (last - r["started_ns"]) / 1e9)
+        publish_rate = r["burst_n"] / ((r["published_ns"] - r["started_ns"]) / 1e9)
+        rows.append({
+            "benchmark": f"graph updates replicated per second (burst of 20,000), {label}",
+            "measured": rate, "unit": "updates/s", "target": ">= 20000 updates/s",
+            "passed": rate >= 20_000 and burst == r["burst_n"],
+            "reference": f"owner publishes {publish_rate:.0f}/s; {r['burst_n'] - burst} of "
+                         f"{r['burst_n']} dropped under congestion (recovered by resync)"})
+        late = r["late"]
+        rows.append({
+            "benchmark": f"late joiner in sync with a 50,000-node graph, {label}",
+            "measured": late["seconds"], "unit": "s", "target": "<= 1 s",
+            "passed": late["synced"] and late["seconds"] <= 1.0 and late["nodes"] >= BIG,
+            "reference": f"{late['nodes']} nodes; {late['with_session_s']:.2f} s including "
+                         f"opening the session and connecting"})
+    enc = {row["encoding"]: row for row in _encodings()}
+    rows.append({
+        "benchmark": "graph delta encode+decode, JSON (chosen) vs msgpack",
+        "measured": enc["json"]["us"], "unit": "us/delta", "target": "reference",
+        "passed": True,
+        "reference": f"msgpack {enc['msgpack']['us']:.2f} us/delta; bytes JSON "
+                     f"{enc['json']['bytes']} vs msgpack {enc['msgpack']['bytes']}"})
+    return rows
 
 
 if __name__ == "__main__":
     if sys.argv[1:2] == ["--replica"]:
-        replica_main(int(sys.argv[2]))
+        replica_main(int(sys.argv[2]), None if sys.argv[3] == "-" else sys.argv[3])
+    elif sys.argv[1:2] == ["--late"]:
+        late_main(int(sys.argv[2]), None if sys.argv[3] == "-" else sys.argv[3])
     else:
         for row in run(quick="--quick" in sys.argv):
             print(row)

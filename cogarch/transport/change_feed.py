@@ -515,7 +515,7 @@ class FeedFollower:
 
     def _request_snapshot(self) -> None:
         with self._lock:
-            if self._querying or self._closed or self.writer is None:
+            if self._querying or self._closed or self.writer is None or self._state == _SYNCED:
                 return
             self._querying = True
             self._last_query = time.monotonic()

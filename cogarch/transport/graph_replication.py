@@ -104,7 +104,8 @@ class GraphPublisher:
         self.graph = graph
         self.name = name
         self.include = include
-        # What the replicas hold, already as JSON: id -> attrs, id -> type, arcs, child -> tf.
+        # What the replicas hold, already as JSON: id -> '"id":{attrs}' (the snapshot's entry),
+        # id -> type, arcs, child -> tf.
         self._nodes: dict[str, str] = {}
         self._refs: dict[str, str] = {}
         self._arcs: set[tuple[str, str, str]] = set()
@@ -112,7 +113,8 @@ class GraphPublisher:
         self._parents: dict[str, str] = {}
         # The state so far, before the feed exists: its first snapshot must already hold it.
         for node_id in graph.nodes():
-            self._nodes[node_id] = self._encode_attrs(node_id, graph.node(node_id))
+            self._nodes[node_id] = \
+                f"{to_json(node_id)}:{self._encode_attrs(node_id, graph.node(node_id))}"
         for source, target, label in graph.arcs():
             self._arcs.add((source, target, label))
         for parent, child, transform, stamp in graph.transforms():
@@ -153,9 +155,10 @@ class GraphPublisher:
             self.feed.send(f'{{"k":"node-","id":{to_json(node_id)}}}')
             return
         attrs = self._encode_attrs(node_id, event.attrs)
-        self._nodes[node_id] = attrs
+        id_json = to_json(node_id)
+        self._nodes[node_id] = f"{id_json}:{attrs}"
         self._refs.pop(node_id, None)
-        self.feed.send(f'{{"k":"node","id":{to_json(node_id)},"a":{attrs}}}')
+        self.feed.send(f'{{"k":"node","id":{id_json},"a":{attrs}}}')
 
     def _arc_event(self, event: GraphEvent) -> None:
         arc = (str(event.source), str(event.target), str(event.label))
@@ -200,7 +203,7 @@ class GraphPublisher:
                 f"replicated: {exc}") from None
 
     def _snapshot(self) -> str:
-        nodes = ",".join(f"{to_json(k)}:{v}" for k, v in self._nodes.items())
+        nodes = ",".join(self._nodes.values())
         refs = ",".join(f"{to_json(k)}:{v}" for k, v in self._refs.items())
         arcs = to_json(sorted(self._arcs))
         tfs = ",".join(self._tfs.values())
@@ -409,7 +412,10 @@ class GraphReplica(FeedReplica):
                 if node_id not in nodes:
                     self._remove_node(node_id)
             for node_id, attrs in nodes.items():
-                self._apply_one({"k": "node", "id": node_id, "a": attrs})
+                try:
+                    self._put_node(node_id, attrs)
+                except GraphError as exc:
+                    self._error(f"node '{node_id}' not applied: {exc}")
             for node_id, node_type in state["refs"].items():
                 self._apply_one({"k": "ref", "id": node_id, "t": node_type})
             for source, target, label in sorted(arcs):
