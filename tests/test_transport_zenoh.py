@@ -130,12 +130,16 @@ def test_a_frozen_follower_neither_stalls_the_owner_nor_misses_changes() -> None
         mirror.expect("synced")
         mirror.process.send_signal(signal.SIGSTOP)
         rng = random.Random(7)
-        worst, i, frozen_at = 0.0, 0, time.monotonic()
-        while time.monotonic() - frozen_at < 1.0:  # megabytes: more than the socket buffers
+        worst, i, sent, frozen_at = 0.0, 0, 0, time.monotonic()
+        # 64 MB, more than the socket buffers and zenoh's queues hold, however slowly this
+        # (shared) machine runs today; and at least a second of it.
+        while sent < 64_000_000 or time.monotonic() - frozen_at < 1.0:
+            assert time.monotonic() - frozen_at < 60.0
             i += 1
             started = time.monotonic()
             change_randomly(graph, rng, i)
-            graph.update_node("robot", log="x" * 2000, i=i)
+            graph.update_node("robot", log="x" * 100_000, i=i)
+            sent += 100_000
             worst = max(worst, time.monotonic() - started)
         assert worst < 0.5  # zenoh drops for the frozen peer instead of blocking the writer
         mirror.process.send_signal(signal.SIGCONT)
@@ -219,6 +223,28 @@ def test_stand_in_reports_a_killed_host_and_reactivates_when_it_restarts() -> No
             assert proxy.active and proxy.remote_state == "active"
             assert [kind for _, kind, _ in proxy.link_events] == ["lost", "restored"]
             tracker.expect("activated", component="people_tracker")
+
+
+@pytest.mark.slow
+def test_activation_is_restored_when_a_partition_heals() -> None:
+    port = pick_free_port()
+    runtime = Runtime()
+    with ZenohBus("main", connect=[loopback(port)], lease=1.0) as bus:
+        proxy = runtime.add(RemoteComponent("people_tracker", host="tracker", bus=bus,
+                                            request_timeout=5.0))
+        with peer("host", port, 1.0) as tracker:
+            tracker.expect("ready")
+            runtime.activate("people_tracker")
+            run_until(runtime, lambda: proxy.link == "up", timeout=10.0)
+            tracker.process.send_signal(signal.SIGSTOP)  # cut off: silent past the lease
+            run_until(runtime, lambda: proxy.link == "lost", timeout=5.0)
+            tracker.process.send_signal(signal.SIGCONT)  # the partition heals
+            run_until(runtime, lambda: proxy.link == "up" or proxy.failed, timeout=15.0)
+            assert proxy.active and proxy.remote_state == "active"
+            assert [kind for _, kind, _ in proxy.link_events] == ["lost", "restored"]
+            time.sleep(0.5)
+            runtime.run(duration=0.2)  # a late 'released' of the old grant changes nothing
+            assert proxy.active and proxy.link == "up"
 
 
 def test_settings_are_validated_and_default_to_loopback() -> None:

@@ -114,6 +114,8 @@ class ActivationHost(Component):
         self._lost: deque[Run] = deque()
         self._heard: dict[Run, float] = {}      # run -> monotonic time of its last sign
         self._held: dict[Run, set[tuple[str, str]]] = {}  # run -> (component, activator)
+        self._grants: dict[tuple[str, str], int] = {}  # (component, activator) -> grant number
+        self._next_grant = 0
         self._alive: dict[str, set[str]] = {}   # process id -> its live run ids
         self.conflicts: list[str] = []
         self._handles: list[Handle] = []
@@ -141,10 +143,11 @@ class ActivationHost(Component):
         with self._lock:
             requests, self._requests = list(self._requests), deque()
             lost, self._lost = list(self._lost), deque()
-        for request in requests:
-            self._handle(request)
+        # Losses first: a process cut off and back sends its new request after the loss.
         for run in lost:
             self._release(run, "its process left the network (died or disconnected)")
+        for request in requests:
+            self._handle(request)
         now = time.monotonic()
         for process, held in list(self._held.items()):
             if held and now - self._heard.get(process, now) > self.lease:
@@ -225,12 +228,17 @@ class ActivationHost(Component):
             if op == "activate":
                 instance = self.runtime.activate(component, activator)
                 held.add((component, activator))
+                if (component, activator) not in self._grants:
+                    self._next_grant += 1
+                    self._grants[(component, activator)] = self._next_grant
                 reply: dict[str, Any] = {"ok": True, "state": instance.state.value,
                                          "reason": instance.failure_reason, "lease": self.lease,
-                                         "run": self.bus.run_id}
+                                         "run": self.bus.run_id,
+                                         "grant": self._grants[(component, activator)]}
             else:
                 self.runtime.deactivate(component, activator)
                 held.discard((component, activator))
+                self._grants.pop((component, activator), None)
                 reply = {"ok": True}
             request.reply(json.dumps(reply).encode())
         except CogarchError as exc:  # an unknown component, a wiring problem
@@ -248,7 +256,8 @@ class ActivationHost(Component):
                         self.host, activator, component, reason)
             self.releases.append(Release(self.now, component, activator, reason))
             self.runtime.deactivate(component, activator)
-            self._publish_event(component, "released", reason, activator)
+            grant = self._grants.pop((component, activator), None)
+            self._publish_event(component, "released", reason, activator, grant)
         with self._lock:
             self._heard.pop(run, None)
 
@@ -260,10 +269,11 @@ class ActivationHost(Component):
             self._publish_event(event.component, event.kind, event.detail)
 
     def _publish_event(self, component: str, kind: str, detail: str,
-                       activator: str | None = None) -> None:
+                       activator: str | None = None, grant: int | None = None) -> None:
         if self._handles:  # still on the network
             self.bus.publish(events_key(self.host, component), json.dumps(
-                {"kind": kind, "detail": detail, "activator": activator}).encode())
+                {"kind": kind, "detail": detail, "activator": activator, "grant": grant,
+                 "run": self.bus.run_id}).encode())
 
 
 class RemoteComponent(Component):
@@ -305,6 +315,7 @@ class RemoteComponent(Component):
         self.remote_state: str | None = None
         self.link = "connecting"
         self.host_run: str | None = None
+        self._grant: Any = None
         self.link_events: list[tuple[float, str, str]] = []
         self._lock = threading.Lock()
         self._inbox: deque[tuple[int, str, Any]] = deque()
@@ -428,6 +439,7 @@ class RemoteComponent(Component):
             self._beat_every = max(0.05, min(lease, 60.0) / 4)
             self.remote_state = state if isinstance(state, str) else None
             self.host_run = host_run if isinstance(host_run, str) else None
+            self._grant = reply.get("grant")
             if self.remote_state == ComponentState.FAILED.value:
                 return f"remote component {where} failed: {reply.get('reason')}"
             restored = self.link_events and self.link_events[-1][1] == "lost"
@@ -460,7 +472,12 @@ class RemoteComponent(Component):
                 self.remote_state = ComponentState.FAILED.value
                 return f"remote component {where} failed: {detail}"
             if event_kind == "released" and event.get("activator") == self.activator:
-                return f"host '{self.host}' released {where}: {detail}"
+                # Only a release of the activation held now counts: one sent for an earlier
+                # grant (before a partition healed) may arrive after the new one.
+                if self.link == "up" and event.get("grant") in (None, self._grant) \
+                        and event.get("run") in (None, self.host_run):
+                    return f"host '{self.host}' released {where}: {detail}"
+                return None
             if event_kind in ("activated", "deactivated"):
                 self.remote_state = (ComponentState.ACTIVE.value if event_kind == "activated"
                                      else ComponentState.INACTIVE.value)
