@@ -187,7 +187,9 @@ def _one_setting(tls_dir: str | None, quick: bool) -> dict[str, Any]:
                 "k": "node", "id": NODE, "a": graph.node(NODE)}}))
             _raw_paced(bus.zenoh_session, 1000.0, latency_n, size)
             _paced(graph, "latency", 1000.0, latency_n)
+            sustained_started = time.monotonic()
             _paced(graph, "sustained", 10_000.0, sustained_n)
+            sustained_s = time.monotonic() - sustained_started
             time.sleep(0.2)
             started = time.monotonic_ns()
             for i in range(burst_n):
@@ -206,6 +208,7 @@ def _one_setting(tls_dir: str | None, quick: bool) -> dict[str, Any]:
         publisher.close()
     report.update(started_ns=started, published_ns=published, latency_n=latency_n,
                   sustained_n=sustained_n, burst_n=burst_n, size=size,
+                  sustained_rate=sustained_n / sustained_s,
                   late=json.loads(late.stdout.strip().splitlines()[-1]))
     return report
 
@@ -269,8 +272,10 @@ def run(quick: bool = False) -> list[dict]:
         lost = r["sustained_n"] - sustained
         rows.append({
             "benchmark": f"updates lost at a sustained 10,000/s, {label}",
-            "measured": lost, "unit": "updates", "target": "0", "passed": lost == 0,
-            "reference": f"{sustained} of {r['sustained_n']} applied one by one; latency "
+            "measured": lost, "unit": "updates", "target": "0 (at >= 9,500/s achieved)",
+            "passed": lost == 0 and r["sustained_rate"] >= 9_500,
+            "reference": f"owner kept up {r['sustained_rate']:.0f}/s; "
+                         f"{sustained} of {r['sustained_n']} applied one by one; latency "
                          f"median {_quantile(r['latencies_ns'].get('sustained', [0]), 0.5):.3f}"
                          f" ms; {r['snapshots'] - 1} resync(s) in the whole run"})
         burst = r["counts"].get("burst", 0)

@@ -364,6 +364,10 @@ class GraphReplica(FeedReplica):
         attrs = dict(attrs)
         node_type = attrs.pop("type")
         graph = self.graph
+        if not graph.has_node(node_id):  # the common case of a snapshot: a new node
+            graph.add_node(node_id, node_type, **attrs)
+            self._nodes.add(node_id)
+            return
         if graph.has_node(node_id) and graph.node_type(node_id) != node_type \
                 and node_id in self._nodes:
             graph.remove_node(node_id)  # the owner replaced it by a node of another type
