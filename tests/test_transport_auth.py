@@ -17,9 +17,12 @@ pytest.importorskip("zenoh")
 pytest.importorskip("cryptography")
 
 from cogarch.errors import ConfigError  # noqa: E402
+from cogarch.components import Component  # noqa: E402
 from cogarch.knowledge_graph.graph import KnowledgeGraph  # noqa: E402
+from cogarch.runtime import Runtime  # noqa: E402
 from cogarch.transport.certificates import make_test_ca  # noqa: E402
 from cogarch.transport.graph_replication import GraphPublisher, GraphReplica  # noqa: E402
+from cogarch.transport.remote_activation import RemoteComponent, serve_activations  # noqa: E402
 from cogarch.transport.settings import TlsFiles, load_transport_settings  # noqa: E402
 from cogarch.transport.zenoh_session import (ZenohBus, ZenohSettings, open_bus,  # noqa: E402
                                              pick_free_port)
@@ -111,6 +114,26 @@ def test_a_peer_without_write_rights_reads_but_cannot_write(
         graph.update_node("robot", battery=0.8)
         assert replica.wait_for(publisher.seq, timeout=5.0)
         assert mirror.node("robot")["battery"] == 0.8 and replica.feed.collisions == 0
+        # An activation request makes the host act: it is a write, and the watcher has none.
+        host = Runtime()
+        host.add(Camera())
+        serve_activations(host, owner)
+        remote = Runtime()
+        stand_in = remote.add(RemoteComponent("camera", host="owner", bus=watcher,
+                                              request_timeout=1.0))
+        remote.activate("camera")
+        deadline = time.monotonic() + 10.0
+        while stand_in.active and time.monotonic() < deadline:
+            host.run(duration=0.05)
+            remote.run(duration=0.05)
+            time.sleep(0.01)
+        assert stand_in.failed and "no activation host 'owner' answered" in \
+            stand_in.failure_reason
+        assert not host.is_active("camera")
+
+
+class Camera(Component):
+    name = "camera"
 
 
 def test_listening_beyond_loopback_needs_tls_or_an_explicit_insecure(
@@ -156,3 +179,28 @@ transport:
     path.write_text("transport:\n  tls: {ca: a.pem}\n")
     with pytest.raises(ConfigError, match=r"transport.tls.certificate"):
         load_transport_settings(path)
+
+
+def test_a_peer_given_the_activation_key_may_activate(certificates: dict[str, TlsFiles]) -> None:
+    port = pick_free_port()
+    locator = f"tls/127.0.0.1:{port}"
+    peers = {"owner": ["**"], "watcher": ["cogarch/heartbeat/**",
+                                          "cogarch/activation/owner/request"]}
+    with ZenohBus("owner", ZenohSettings(listen=[locator], tls=certificates["owner"],
+                                         peers=peers)) as owner, \
+            ZenohBus("watcher", ZenohSettings(connect=[locator], tls=certificates["watcher"],
+                                              peers=peers)) as watcher:
+        host = Runtime()
+        host.add(Camera())
+        serve_activations(host, owner)
+        remote = Runtime()
+        stand_in = remote.add(RemoteComponent("camera", host="owner", bus=watcher,
+                                              request_timeout=5.0))
+        remote.activate("camera")
+        deadline = time.monotonic() + 10.0
+        while not host.is_active("camera") and not stand_in.failed \
+                and time.monotonic() < deadline:
+            host.run(duration=0.05)
+            remote.run(duration=0.05)
+            time.sleep(0.01)
+        assert host.is_active("camera") and stand_in.active

@@ -36,9 +36,12 @@ from cogarch.errors import ConfigError
 
 #: The liveliness tokens every peer may declare (its presence), in and out of namespaces.
 PRESENCE_KEYS = ["cogarch/process/**", "*/*/cogarch/process/**"]
+#: The queries every peer may send: snapshot queries of the change feeds. Other queries
+#: (activation requests, lockstep ticks) make the receiver act, so they are writes.
+SNAPSHOT_KEYS = ["cogarch/feed/**", "*/*/cogarch/feed/**"]
 
-_READ = ["declare_subscriber", "query", "declare_liveliness_subscriber", "liveliness_query"]
-_WRITE = ["put", "delete", "reply", "declare_queryable", "liveliness_token"]
+_READ = ["declare_subscriber", "declare_liveliness_subscriber", "liveliness_query"]
+_WRITE = ["put", "delete", "reply", "query", "declare_queryable", "liveliness_token"]
 _ENDPOINT_ADDRESS = re.compile(r"^[a-z-]+/(?P<host>\[[^\]]*\]|[^:/#?]*)")
 
 
@@ -106,6 +109,8 @@ def access_control_config(peers: Mapping[str, Sequence[str]]) -> dict[str, Any]:
     rules: list[dict[str, Any]] = [
         {"id": "cogarch-read", "permission": "allow", "flows": ["ingress", "egress"],
          "messages": _READ, "key_exprs": ["**"]},
+        {"id": "cogarch-snapshots", "permission": "allow", "flows": ["ingress"],
+         "messages": ["query"], "key_exprs": SNAPSHOT_KEYS},
         {"id": "cogarch-send", "permission": "allow", "flows": ["egress"],
          "messages": _WRITE, "key_exprs": ["**"]},
         {"id": "cogarch-presence", "permission": "allow", "flows": ["ingress"],
@@ -113,7 +118,7 @@ def access_control_config(peers: Mapping[str, Sequence[str]]) -> dict[str, Any]:
     ]
     subjects: list[dict[str, Any]] = [{"id": "cogarch-peers", "cert_common_names": names}]
     policies: list[dict[str, Any]] = [
-        {"rules": ["cogarch-read", "cogarch-send", "cogarch-presence"],
+        {"rules": ["cogarch-read", "cogarch-snapshots", "cogarch-send", "cogarch-presence"],
          "subjects": ["cogarch-peers"]}]
     for name in names:
         writes = list(peers[name])
