@@ -39,6 +39,7 @@ class _Recorder:
         self.latencies_ns: dict[str, list[int]] = {}
         self.counts: dict[str, int] = {}
         self.last_ns: dict[str, int] = {}
+        self.cpu: dict[str, list[float]] = {}  # phase -> [process CPU s at first, at last]
         self.done = False
         graph.subscribe(self._on_event)
 
@@ -53,6 +54,8 @@ class _Recorder:
         self.latencies_ns.setdefault(phase, []).append(now - event.attrs["sent_ns"])
         self.counts[phase] = self.counts.get(phase, 0) + 1
         self.last_ns[phase] = now
+        cpu = time.process_time()  # this process, every thread: zenoh's and the applier's
+        self.cpu.setdefault(phase, [cpu, cpu])[1] = cpu
 
 
 def _change(graph: KnowledgeGraph, phase: str, i: int) -> None:
@@ -107,6 +110,7 @@ def replica_main(port: int, tls_dir: str | None) -> None:
             replica.poll()
         print(json.dumps({"event": "done", "latencies_ns": recorder.latencies_ns,
                           "counts": recorder.counts, "last_ns": recorder.last_ns,
+                          "cpu": recorder.cpu,
                           "raw_ns": raw, "snapshots": replica.feed.snapshots,
                           "gaps": replica.feed.gaps, "overflows": replica.feed.overflows,
                           "dropped": sum(replica.feed.dropped.values()),
@@ -192,9 +196,11 @@ def _one_setting(tls_dir: str | None, quick: bool) -> dict[str, Any]:
             sustained_s = time.monotonic() - sustained_started
             time.sleep(0.2)
             started = time.monotonic_ns()
+            cpu_started = time.process_time()
             for i in range(burst_n):
                 _change(graph, "burst", i)
             published = time.monotonic_ns()
+            owner_cpu = time.process_time() - cpu_started
             time.sleep(0.5)
             graph.update_node(NODE, phase="end")
             report = json.loads(child.stdout.readline())  # type: ignore[union-attr]
@@ -208,7 +214,7 @@ def _one_setting(tls_dir: str | None, quick: bool) -> dict[str, Any]:
         publisher.close()
     report.update(started_ns=started, published_ns=published, latency_n=latency_n,
                   sustained_n=sustained_n, burst_n=burst_n, size=size,
-                  sustained_rate=sustained_n / sustained_s,
+                  sustained_rate=sustained_n / sustained_s, owner_cpu=owner_cpu,
                   late=json.loads(late.stdout.strip().splitlines()[-1]))
     return report
 
@@ -282,12 +288,17 @@ def run(quick: bool = False) -> list[dict]:
         last = r["last_ns"].get("burst", r["started_ns"])
         rate = burst / max(1e-9, (last - r["started_ns"]) / 1e9)
         publish_rate = r["burst_n"] / ((r["published_ns"] - r["started_ns"]) / 1e9)
+        owner_us = r["owner_cpu"] / r["burst_n"] * 1e6
+        first, last_cpu = r["cpu"].get("burst", [0.0, 0.0])
+        replica_us = (last_cpu - first) / max(1, burst - 1) * 1e6
         rows.append({
             "benchmark": f"graph updates replicated per second (burst of 20,000), {label}",
             "measured": rate, "unit": "updates/s", "target": ">= 20000 updates/s",
             "passed": rate >= 20_000 and burst == r["burst_n"],
             "reference": f"owner publishes {publish_rate:.0f}/s; {r['burst_n'] - burst} of "
-                         f"{r['burst_n']} dropped under congestion (recovered by resync)"})
+                         f"{r['burst_n']} dropped under congestion (recovered by resync); CPU "
+                         f"per update: owner {owner_us:.0f} us, replica {replica_us:.0f} us "
+                         f"(= {1e6 / max(owner_us, replica_us):.0f}/s on one free core)"})
         late = r["late"]
         rows.append({
             "benchmark": f"late joiner in sync with a 50,000-node graph, {label}",

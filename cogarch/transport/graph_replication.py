@@ -25,8 +25,7 @@ import json
 import logging
 import math
 import threading
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -42,16 +41,24 @@ log = logging.getLogger(__name__)
 _applying = threading.local()  # ids of the graphs a replica is writing to, on this thread
 
 
-@contextmanager
-def _replica_writes(graph: KnowledgeGraph) -> Iterator[None]:
-    ids = getattr(_applying, "ids", None)
-    if ids is None:
-        ids = _applying.ids = set()
-    ids.add(id(graph))
-    try:
-        yield
-    finally:
-        ids.discard(id(graph))
+class _replica_writes:  # noqa: N801 - used as a context manager, one per applied change
+    """Marks ``graph`` as being written by a replica on this thread (a class: a generator
+    context manager costs several microseconds per change)."""
+
+    __slots__ = ("_id", "_ids")
+
+    def __init__(self, graph: KnowledgeGraph) -> None:
+        self._id = id(graph)
+
+    def __enter__(self) -> None:
+        ids = getattr(_applying, "ids", None)
+        if ids is None:
+            ids = _applying.ids = set()
+        ids.add(self._id)
+        self._ids = ids
+
+    def __exit__(self, *exc: object) -> None:
+        self._ids.discard(self._id)
 
 
 def _is_replica_write(graph: KnowledgeGraph) -> bool:
