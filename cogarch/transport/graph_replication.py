@@ -371,23 +371,19 @@ class GraphReplica(FeedReplica):
         attrs = dict(attrs)
         node_type = attrs.pop("type")
         graph = self.graph
-        if not graph.has_node(node_id):  # the common case of a snapshot: a new node
-            graph.add_node(node_id, node_type, **attrs)
-            self._nodes.add(node_id)
-            return
-        if graph.has_node(node_id) and graph.node_type(node_id) != node_type \
-                and node_id in self._nodes:
-            graph.remove_node(node_id)  # the owner replaced it by a node of another type
         if graph.has_node(node_id):
-            if graph.node_type(node_id) != node_type:
-                raise GraphError(f"node '{node_id}' is a '{graph.node_type(node_id)}' here "
-                                 f"and a '{node_type}' in graph '{self.name}'")
-            # A node this process had already is updated but not claimed: a later snapshot
-            # without it must not remove what this process owns.
-            graph.update_node(node_id, **attrs)
-        else:
-            graph.add_node(node_id, node_type, **attrs)
-            self._nodes.add(node_id)
+            here = graph.node_type(node_id)
+            if here == node_type:
+                # A node this process had already is updated but not claimed: a later
+                # snapshot without it must not remove what this process owns.
+                graph.update_node(node_id, **attrs)
+                return
+            if node_id not in self._nodes:
+                raise GraphError(f"node '{node_id}' is a '{here}' here and a '{node_type}' "
+                                 f"in graph '{self.name}'")
+            graph.remove_node(node_id)  # the owner replaced it by a node of another type
+        graph.add_node(node_id, node_type, **attrs)
+        self._nodes.add(node_id)
 
     def _remove_node(self, node_id: str) -> None:
         self._nodes.discard(node_id)
