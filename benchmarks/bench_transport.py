@@ -124,12 +124,13 @@ def late_main(port: int, tls_dir: str | None) -> None:
     opened = time.monotonic()
     with ZenohBus("bench-late", _settings(port, tls_dir, "late", listen=False)) as bus:
         _wait_connected(bus)
-        started = time.monotonic()
+        started, cpu = time.monotonic(), time.process_time()
         graph = KnowledgeGraph()
         replica = GraphReplica(bus, graph, "big")
         synced = replica.wait_synced(timeout=30.0)
         took = time.monotonic() - started
         print(json.dumps({"synced": synced, "seconds": took, "nodes": len(graph.nodes()),
+                          "cpu_s": time.process_time() - cpu,
                           "with_session_s": time.monotonic() - opened}), flush=True)
         replica.close()
 
@@ -304,8 +305,9 @@ def run(quick: bool = False) -> list[dict]:
             "benchmark": f"late joiner in sync with a 50,000-node graph, {label}",
             "measured": late["seconds"], "unit": "s", "target": "<= 1 s",
             "passed": late["synced"] and late["seconds"] <= 1.0 and late["nodes"] >= BIG,
-            "reference": f"{late['nodes']} nodes; {late['with_session_s']:.2f} s including "
-                         f"opening the session and connecting"})
+            "reference": f"{late['nodes']} nodes; CPU {late['cpu_s']:.2f} s in the joiner; "
+                         f"{late['with_session_s']:.2f} s including opening the session and "
+                         f"connecting"})
     enc = {row["encoding"]: row for row in _encodings()}
     rows.append({
         "benchmark": "graph delta encode+decode, JSON (chosen) vs msgpack",

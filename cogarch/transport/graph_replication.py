@@ -368,7 +368,7 @@ class GraphReplica(FeedReplica):
             self._error(f"malformed change {change}: {exc!r}")
 
     def _put_node(self, node_id: str, attrs: dict[str, Any]) -> None:
-        attrs = dict(attrs)
+        # ``attrs`` was decoded for this call alone: no copy (50,000 of them in a snapshot).
         node_type = attrs.pop("type")
         graph = self.graph
         if graph.has_node(node_id):
