@@ -130,12 +130,16 @@ def test_a_frozen_follower_neither_stalls_the_owner_nor_misses_changes() -> None
         mirror.expect("synced")
         mirror.process.send_signal(signal.SIGSTOP)
         rng = random.Random(7)
-        worst, i, frozen_at = 0.0, 0, time.monotonic()
-        while time.monotonic() - frozen_at < 1.0:  # megabytes: more than the socket buffers
+        worst, i, sent, frozen_at = 0.0, 0, 0, time.monotonic()
+        # 64 MB, more than the socket buffers and zenoh's queues hold, however slowly this
+        # (shared) machine runs today; and at least a second of it.
+        while sent < 64_000_000 or time.monotonic() - frozen_at < 1.0:
+            assert time.monotonic() - frozen_at < 60.0
             i += 1
             started = time.monotonic()
             change_randomly(graph, rng, i)
-            graph.update_node("robot", log="x" * 2000, i=i)
+            graph.update_node("robot", log="x" * 100_000, i=i)
+            sent += 100_000
             worst = max(worst, time.monotonic() - started)
         assert worst < 0.5  # zenoh drops for the frozen peer instead of blocking the writer
         mirror.process.send_signal(signal.SIGCONT)
@@ -182,7 +186,8 @@ def hosting(lease: float) -> Iterator[tuple[Runtime, object, int]]:
 def test_kill_9_of_the_activator_process_releases_its_activations_at_once() -> None:
     with hosting(lease=2.0) as (runtime, host, port), peer("activator", port, 2.0) as main:
         run_until(runtime, lambda: runtime.is_active("people_tracker"), timeout=10.0)
-        assert runtime.activators("people_tracker") == ["remote:main/people_tracker"]
+        (activator,) = runtime.activators("people_tracker")
+        assert activator.startswith("remote:main@") and activator.endswith("/people_tracker")
         main.kill()
         took = run_until(runtime, lambda: not runtime.is_active("people_tracker"), timeout=5.0)
         assert took < 1.0  # the liveliness token goes with the TCP link, well before the lease
@@ -199,7 +204,7 @@ def test_a_frozen_activator_process_is_released_within_the_lease() -> None:
 
 
 @pytest.mark.slow
-def test_stand_in_fails_on_host_kill_and_reactivates_after_the_host_restarts() -> None:
+def test_stand_in_reports_a_killed_host_and_reactivates_when_it_restarts() -> None:
     port = pick_free_port()
     runtime = Runtime()
     with ZenohBus("main", connect=[loopback(port)]) as bus:
@@ -210,16 +215,36 @@ def test_stand_in_fails_on_host_kill_and_reactivates_after_the_host_restarts() -
             run_until(runtime, lambda: proxy.remote_state == "active", timeout=10.0)
             tracker.expect("activated", component="people_tracker")
             tracker.kill()
-            run_until(runtime, lambda: proxy.failed, timeout=5.0)
-            assert "left the network" in proxy.failure_reason
-        runtime.deactivate("people_tracker")
+            run_until(runtime, lambda: proxy.link == "lost", timeout=5.0)
+            assert proxy.active and "left the network" in proxy.link_events[-1][2]
         with peer("host", port, 2.0) as tracker:   # restarted on the same port
             tracker.expect("ready")
-            runtime.activate("people_tracker")
-            run_until(runtime, lambda: proxy.remote_state == "active" or proxy.failed,
-                      timeout=10.0)
+            run_until(runtime, lambda: proxy.link == "up" or proxy.failed, timeout=10.0)
             assert proxy.active and proxy.remote_state == "active"
+            assert [kind for _, kind, _ in proxy.link_events] == ["lost", "restored"]
             tracker.expect("activated", component="people_tracker")
+
+
+@pytest.mark.slow
+def test_activation_is_restored_when_a_partition_heals() -> None:
+    port = pick_free_port()
+    runtime = Runtime()
+    with ZenohBus("main", connect=[loopback(port)], lease=1.0) as bus:
+        proxy = runtime.add(RemoteComponent("people_tracker", host="tracker", bus=bus,
+                                            request_timeout=5.0))
+        with peer("host", port, 1.0) as tracker:
+            tracker.expect("ready")
+            runtime.activate("people_tracker")
+            run_until(runtime, lambda: proxy.link == "up", timeout=10.0)
+            tracker.process.send_signal(signal.SIGSTOP)  # cut off: silent past the lease
+            run_until(runtime, lambda: proxy.link == "lost", timeout=5.0)
+            tracker.process.send_signal(signal.SIGCONT)  # the partition heals
+            run_until(runtime, lambda: proxy.link == "up" or proxy.failed, timeout=15.0)
+            assert proxy.active and proxy.remote_state == "active"
+            assert [kind for _, kind, _ in proxy.link_events] == ["lost", "restored"]
+            time.sleep(0.5)
+            runtime.run(duration=0.2)  # a late 'released' of the old grant changes nothing
+            assert proxy.active and proxy.link == "up"
 
 
 def test_settings_are_validated_and_default_to_loopback() -> None:

@@ -23,9 +23,9 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import threading
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -41,16 +41,24 @@ log = logging.getLogger(__name__)
 _applying = threading.local()  # ids of the graphs a replica is writing to, on this thread
 
 
-@contextmanager
-def _replica_writes(graph: KnowledgeGraph) -> Iterator[None]:
-    ids = getattr(_applying, "ids", None)
-    if ids is None:
-        ids = _applying.ids = set()
-    ids.add(id(graph))
-    try:
-        yield
-    finally:
-        ids.discard(id(graph))
+class _replica_writes:  # noqa: N801 - used as a context manager, one per applied change
+    """Marks ``graph`` as being written by a replica on this thread (a class: a generator
+    context manager costs several microseconds per change)."""
+
+    __slots__ = ("_id", "_ids")
+
+    def __init__(self, graph: KnowledgeGraph) -> None:
+        self._id = id(graph)
+
+    def __enter__(self) -> None:
+        ids = getattr(_applying, "ids", None)
+        if ids is None:
+            ids = _applying.ids = set()
+        ids.add(self._id)
+        self._ids = ids
+
+    def __exit__(self, *exc: object) -> None:
+        self._ids.discard(self._id)
 
 
 def _is_replica_write(graph: KnowledgeGraph) -> bool:
@@ -103,7 +111,8 @@ class GraphPublisher:
         self.graph = graph
         self.name = name
         self.include = include
-        # What the replicas hold, already as JSON: id -> attrs, id -> type, arcs, child -> tf.
+        # What the replicas hold, already as JSON: id -> '"id":{attrs}' (the snapshot's entry),
+        # id -> type, arcs, child -> tf.
         self._nodes: dict[str, str] = {}
         self._refs: dict[str, str] = {}
         self._arcs: set[tuple[str, str, str]] = set()
@@ -111,7 +120,8 @@ class GraphPublisher:
         self._parents: dict[str, str] = {}
         # The state so far, before the feed exists: its first snapshot must already hold it.
         for node_id in graph.nodes():
-            self._nodes[node_id] = self._encode_attrs(node_id, graph.node(node_id))
+            self._nodes[node_id] = \
+                f"{to_json(node_id)}:{self._encode_attrs(node_id, graph.node(node_id))}"
         for source, target, label in graph.arcs():
             self._arcs.add((source, target, label))
         for parent, child, transform, stamp in graph.transforms():
@@ -152,9 +162,10 @@ class GraphPublisher:
             self.feed.send(f'{{"k":"node-","id":{to_json(node_id)}}}')
             return
         attrs = self._encode_attrs(node_id, event.attrs)
-        self._nodes[node_id] = attrs
+        id_json = to_json(node_id)
+        self._nodes[node_id] = f"{id_json}:{attrs}"
         self._refs.pop(node_id, None)
-        self.feed.send(f'{{"k":"node","id":{to_json(node_id)},"a":{attrs}}}')
+        self.feed.send(f'{{"k":"node","id":{id_json},"a":{attrs}}}')
 
     def _arc_event(self, event: GraphEvent) -> None:
         arc = (str(event.source), str(event.target), str(event.label))
@@ -199,7 +210,7 @@ class GraphPublisher:
                 f"replicated: {exc}") from None
 
     def _snapshot(self) -> str:
-        nodes = ",".join(f"{to_json(k)}:{v}" for k, v in self._nodes.items())
+        nodes = ",".join(self._nodes.values())
         refs = ",".join(f"{to_json(k)}:{v}" for k, v in self._refs.items())
         arcs = to_json(sorted(self._arcs))
         tfs = ",".join(self._tfs.values())
@@ -219,6 +230,74 @@ def _tf_json(parent: str, child: str, transform: Transform, stamp: float | None)
             f'"m":{to_json(transform.matrix.ravel().tolist())},"st":{to_json(stamp)}}}')
 
 
+_MAX_ID = 256  # characters in a node id, type or arc label
+
+
+def _bad_name(value: Any, what: str) -> str | None:
+    if not isinstance(value, str) or not 0 < len(value) <= _MAX_ID:
+        return f"{what} {value!r:.80} is not a string of 1 to {_MAX_ID} characters"
+    return None
+
+
+def _bad_number(value: Any) -> bool:
+    return isinstance(value, bool) or not isinstance(value, (int, float)) or (
+        isinstance(value, float) and not math.isfinite(value))
+
+
+def check_graph_change(change: dict[str, Any]) -> str | None:
+    """Why a received graph change is malformed, or None (before it touches any graph)."""
+    kind = change.get("k")
+    if kind in ("node", "node-", "ref"):
+        reason = _bad_name(change.get("id"), "node id")
+        if reason or kind == "node-":
+            return reason
+        if kind == "ref":
+            return _bad_name(change.get("t"), "node type")
+        attrs = change.get("a")
+        if not isinstance(attrs, dict):
+            return "node attributes are not an object"
+        return _bad_name(attrs.get("type"), "node type")
+    if kind in ("arc", "arc-"):
+        return (_bad_name(change.get("s"), "arc source") or _bad_name(change.get("t"), "arc target")
+                or _bad_name(change.get("l"), "arc label"))
+    if kind in ("tf", "tf-"):
+        reason = _bad_name(change.get("p"), "parent frame") or _bad_name(change.get("c"), "frame")
+        if reason or kind == "tf-":
+            return reason
+        matrix = change.get("m")
+        if not isinstance(matrix, list) or len(matrix) != 16 or any(map(_bad_number, matrix)):
+            return "transform matrix is not 16 finite numbers"
+        stamp = change.get("st")
+        if stamp is not None and _bad_number(stamp):
+            return f"transform stamp {stamp!r} is not a finite number"
+        return None
+    return f"unknown change kind {kind!r}"
+
+
+def check_graph_state(state: dict[str, Any]) -> str | None:
+    """Why a received graph snapshot is malformed, or None."""
+    nodes, refs, arcs, tfs = (state.get(k) for k in ("nodes", "refs", "arcs", "tfs"))
+    if not isinstance(nodes, dict) or not isinstance(refs, dict) or not isinstance(arcs, list) \
+            or not isinstance(tfs, list):
+        return "a graph snapshot has objects 'nodes', 'refs' and lists 'arcs', 'tfs'"
+    for node_id, attrs in nodes.items():
+        if not isinstance(attrs, dict) or not isinstance(attrs.get("type"), str) \
+                or len(node_id) > _MAX_ID:
+            return f"node {node_id!r:.80} has no attributes with a 'type'"
+    for node_id, node_type in refs.items():
+        if not isinstance(node_type, str) or len(node_id) > _MAX_ID:
+            return f"reference {node_id!r:.80} has no type"
+    for arc in arcs:
+        if not isinstance(arc, list) or len(arc) != 3 or not all(isinstance(a, str) for a in arc):
+            return f"arc {arc!r:.80} is not [source, target, label]"
+    for tf in tfs:
+        reason = check_graph_change(tf) if isinstance(tf, dict) and tf.get("k") == "tf" \
+            else "a transform entry is not a 'tf' change"
+        if reason:
+            return reason
+    return None
+
+
 class GraphReplica(FeedReplica):
     """Mirrors the graph published as ``graph/<name>`` into a local graph.
 
@@ -236,14 +315,21 @@ class GraphReplica(FeedReplica):
     """
 
     def __init__(self, bus: Bus, graph: KnowledgeGraph, name: str = "robot", *,
-                 retry_interval: float = 0.2) -> None:
+                 retry_interval: float = 0.2, max_pending: int = 100_000) -> None:
         self.graph = graph
         self.name = name
         self.errors: list[str] = []
         self._nodes: set[str] = set()
         self._arcs: set[tuple[str, str, str]] = set()
         self._tfs: dict[str, str] = {}  # child -> parent, of transforms this replica set
-        super().__init__(bus, graph_topic(name), retry_interval=retry_interval)
+        super().__init__(bus, graph_topic(name), retry_interval=retry_interval,
+                         max_pending=max_pending)
+
+    def _check_change(self, change: dict[str, Any]) -> str | None:
+        return check_graph_change(change)
+
+    def _check_state(self, state: dict[str, Any]) -> str | None:
+        return check_graph_state(state)
 
     # ------------------------------------------------------------------------ applying
     def _apply(self, change: dict[str, Any]) -> None:
@@ -282,22 +368,22 @@ class GraphReplica(FeedReplica):
             self._error(f"malformed change {change}: {exc!r}")
 
     def _put_node(self, node_id: str, attrs: dict[str, Any]) -> None:
-        attrs = dict(attrs)
+        # ``attrs`` was decoded for this call alone: no copy (50,000 of them in a snapshot).
         node_type = attrs.pop("type")
         graph = self.graph
-        if graph.has_node(node_id) and graph.node_type(node_id) != node_type \
-                and node_id in self._nodes:
-            graph.remove_node(node_id)  # the owner replaced it by a node of another type
         if graph.has_node(node_id):
-            if graph.node_type(node_id) != node_type:
-                raise GraphError(f"node '{node_id}' is a '{graph.node_type(node_id)}' here "
-                                 f"and a '{node_type}' in graph '{self.name}'")
-            # A node this process had already is updated but not claimed: a later snapshot
-            # without it must not remove what this process owns.
-            graph.update_node(node_id, **attrs)
-        else:
-            graph.add_node(node_id, node_type, **attrs)
-            self._nodes.add(node_id)
+            here = graph.node_type(node_id)
+            if here == node_type:
+                # A node this process had already is updated but not claimed: a later
+                # snapshot without it must not remove what this process owns.
+                graph.update_node(node_id, **attrs)
+                return
+            if node_id not in self._nodes:
+                raise GraphError(f"node '{node_id}' is a '{here}' here and a '{node_type}' "
+                                 f"in graph '{self.name}'")
+            graph.remove_node(node_id)  # the owner replaced it by a node of another type
+        graph.add_node(node_id, node_type, **attrs)
+        self._nodes.add(node_id)
 
     def _remove_node(self, node_id: str) -> None:
         self._nodes.discard(node_id)
@@ -333,7 +419,10 @@ class GraphReplica(FeedReplica):
                 if node_id not in nodes:
                     self._remove_node(node_id)
             for node_id, attrs in nodes.items():
-                self._apply_one({"k": "node", "id": node_id, "a": attrs})
+                try:
+                    self._put_node(node_id, attrs)
+                except GraphError as exc:
+                    self._error(f"node '{node_id}' not applied: {exc}")
             for node_id, node_type in state["refs"].items():
                 self._apply_one({"k": "ref", "id": node_id, "t": node_type})
             for source, target, label in sorted(arcs):
