@@ -27,11 +27,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--problem", default=None, metavar="PDDL",
                         help="extra objects and facts (a PDDL problem) for the knowledge base")
     parser.add_argument("--quiet", action="store_true", help="only the final outcome line")
+    from cogarch.ros.options import add_ros_arguments
+
+    add_ros_arguments(parser)
     parser.set_defaults(handler=_run)
 
 
 def _run(args: argparse.Namespace) -> int:
     from cogarch.mission_runner import main_mission
+    from cogarch.ros.options import ros_options
 
     return main_mission(args.mission, args.scenario, args.seed, args.out, args.time_limit,
-                        args.robot, args.problem, args.quiet)
+                        args.robot, args.problem, args.quiet, ros=ros_options(args))

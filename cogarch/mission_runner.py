@@ -210,7 +210,8 @@ def run_mission_on_scenario(mission_path: str | Path, scenario_path: str | Path,
                             seed: int | None = None, *, time_limit: float | None = None,
                             out: str | Path | None = None, robot: str = DEFAULT_ROBOT,
                             problem: str | Path | None = None, echo: TextIO | None = None,
-                            max_replans: int = 5, figures: bool = True) -> MissionRun:
+                            max_replans: int = 5, figures: bool = True,
+                            ros: Any = None) -> MissionRun:
     """Run a mission on a scenario until it ends or ``time_limit`` simulated seconds pass.
 
     Args:
@@ -218,6 +219,7 @@ def run_mission_on_scenario(mission_path: str | Path, scenario_path: str | Path,
         out: a directory for ``events.txt``, ``transcript.txt``, ``summary.json`` and
             (with ``figures``) ``trajectory.png``.
         echo: where the live event log and the final timeline go (None: silent).
+        ros: a :class:`cogarch.ros.session.RosOptions` (record, live, realtime), or None.
         (the others as in :func:`build_mission_runtime`)
 
     Raises:
@@ -232,7 +234,16 @@ def run_mission_on_scenario(mission_path: str | Path, scenario_path: str | Path,
     runtime.activate(machine.name)
     if machine.failed and isinstance(machine.error, ConfigError):
         raise machine.error  # wiring found wrong on activation (a missing component...)
-    runtime.run(duration=limit, until=lambda: machine.finished)
+    ros_session = None
+    if ros is not None:
+        from cogarch.ros.session import attach
+
+        ros_session = attach(runtime, ros)
+    try:
+        runtime.run(duration=limit, until=lambda: machine.finished)
+    finally:
+        if ros_session is not None:
+            ros_session.close()
     if echo is not None:
         print(machine.log.timeline(), file=echo, flush=True)
     outcome = machine.outcome
@@ -285,11 +296,11 @@ def write_run(run: MissionRun, out: Path, figures: bool = True) -> dict[str, str
 
 def main_mission(mission: str, scenario: str, seed: int | None, out: str | None,
                  time_limit: float | None, robot: str, problem: str | None,
-                 quiet: bool) -> int:
+                 quiet: bool, ros: Any = None) -> int:
     """The ``cogarch mission`` command's body: exit 0 on success, 1 otherwise."""
     echo = None if quiet else sys.stdout
     run = run_mission_on_scenario(mission, scenario, seed, time_limit=time_limit, out=out,
-                                  robot=robot, problem=problem, echo=echo)
+                                  robot=robot, problem=problem, echo=echo, ros=ros)
     print(f"outcome: {run.outcome or 'none'} after {run.sim_time:.1f} s simulated"
           + (f" ({run.reason})" if run.reason else "")
           + (f"; files in {out}" if out else ""))

@@ -20,11 +20,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--split", action="store_true",
                         help="run the people detector in a second process (zenoh, loopback), "
                              "in lockstep: same score as in one process")
+    from cogarch.ros.options import add_ros_arguments
+
+    add_ros_arguments(parser)
     parser.set_defaults(handler=_run)
 
 
 def _run(args: argparse.Namespace) -> int:
     from cogarch.elevator.run import main_run
+    from cogarch.ros.options import ros_options
 
     return main_run(args.challenge, args.seed, args.out, tuple(args.fault), quiet=args.quiet,
-                    split=args.split)
+                    split=args.split, ros=ros_options(args))

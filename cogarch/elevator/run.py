@@ -254,7 +254,7 @@ def build_runtime(config: ChallengeConfig, sworld: SciRocWorld, echo: TextIO | N
 def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None,
                   faults: tuple[str, ...] = (), echo: TextIO | None = None,
                   figures: bool = True, time_limit: float | None = None,
-                  split: bool = False) -> ChallengeResult:
+                  split: bool = False, ros: Any = None) -> ChallengeResult:
     """Run the challenge in ``path`` once and score it.
 
     Args:
@@ -267,6 +267,8 @@ def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None
         time_limit: seconds of simulated time; the config's (SciRoc: 300) when None.
         split: run the people detector in a second process, in lockstep over zenoh
             (:mod:`cogarch.transport.lockstep`); the same seed gives the same run.
+        ros: a :class:`cogarch.ros.session.RosOptions`: record the run as a ROS 2 bag,
+            serve it live to Foxglove, pace it to real time (None: none of these).
 
     Raises:
         ConfigError: bad input files (before anything runs).
@@ -288,8 +290,13 @@ def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None
         print(f"cogarch run: {config.directory} seed {seed}"
               + (f", faults {', '.join(sworld.faults)}" if sworld.faults else ""), file=echo)
     failure: str | None = None
+    ros_session = None
     try:
         runtime.activate(machine.name)
+        if ros is not None:
+            from cogarch.ros.session import attach
+
+            ros_session = attach(runtime, ros)
         runtime.run(duration=config.time_limit + 1.0, until=lambda: machine.finished)
     except Exception as exc:  # noqa: BLE001 - a crash is a failed run with its reason
         failure = "the run crashed: " + "".join(
@@ -297,10 +304,13 @@ def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None
     finally:
         if split_run is not None:
             split_run.close()
+        ros_summary = ros_session.close() if ros_session is not None else None
     failure = failure or _mission_failure(runtime, machine, config)
     score = score_run(_record(runtime, world, machine, config, failure))
     wall = time.perf_counter() - started
     report = _report(runtime, world, machine, config, sworld, score, wall)
+    if ros_summary is not None:
+        report["ros"] = ros_summary
     result = ChallengeResult(score, report, Path(out) if out else None, runtime, world)
     if out is not None:
         result.files = write_outputs(result, config, figures)
@@ -486,10 +496,10 @@ def draw_trajectory(world: World, path: Path, title: str) -> Path:
 
 
 def main_run(path: str, seed: int, out: str | None, faults: tuple[str, ...],
-             quiet: bool = False, split: bool = False) -> int:
+             quiet: bool = False, split: bool = False, ros: Any = None) -> int:
     """The ``cogarch run`` command's body: exit 0 on success, 1 on a failed run."""
     result = run_challenge(path, seed, out, faults, echo=None if quiet else sys.stdout,
-                           split=split)
+                           split=split, ros=ros)
     if not result.success and not quiet:
         print(f"failed: {result.score.reason}", file=sys.stdout)
     return 0 if result.success else 1

@@ -41,6 +41,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     paper.add_argument("--out", default="out/experiments", help="output directory")
     paper.add_argument("--experiments", default=None,
                        help="an experiments YAML (default: examples/paper_experiments)")
+    paper.add_argument("--record", default=None, metavar="DIR",
+                       help="record every run as a ROS 2 bag, DIR/<experiment>_<method>_seed<N>"
+                            ".mcap (needs pip install 'cogarch[ros]')")
     paper.set_defaults(handler=_run_paper)
     report = sub.add_parser("report", help="rewrite table.md and the path plots from a results.json")
     report.add_argument("results", help="a results.json written by 'cogarch experiment paper'")
@@ -66,6 +69,9 @@ def register_sim(subparsers: argparse._SubParsersAction) -> None:
                              "the scenario (people tracker, navigation, start jitter, goal "
                              "tolerance); by default the experiments.yaml next to the scenario "
                              "if it lists it; 'none' for the framework's defaults")
+    from cogarch.ros.options import add_ros_arguments
+
+    add_ros_arguments(parser)
     parser.set_defaults(handler=_run_sim)
 
 
@@ -130,6 +136,11 @@ def _run_paper(args: argparse.Namespace) -> int:
         _require_ray()
     jobs = args.jobs or ex.default_jobs()
     tasks = ex.tasks_for(chosen)
+    if args.record is not None:
+        from cogarch.ros.session import RosOptions
+
+        tasks = [replace(t, ros=RosOptions(record=Path(args.record) / f"{t.experiment}_"
+                                           f"{t.method}_seed{t.seed}.mcap")) for t in tasks]
     where = (f"on Ray, {jobs} at a time" if args.backend == "ray"
              else f"on {jobs} process{'es' if jobs > 1 else ''}")
     print(f"cogarch experiment: {len(tasks)} runs ({', '.join(s.name for s in chosen)}; "
@@ -280,6 +291,11 @@ def _run_sim(args: argparse.Namespace) -> int:
         index = args.experiments or spec.scenario.parent / "experiments.yaml"
         print(f"cogarch sim: the settings of experiment '{spec.name}' in {index}",
               file=sys.stderr)
+    from dataclasses import replace
+
+    from cogarch.ros.options import ros_options
+
+    task = replace(task, ros=ros_options(args))
     outcome = ex.run_once(task)
     ex.print_progress(1, 1, outcome)
     out = Path(args.out)

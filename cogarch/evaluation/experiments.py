@@ -174,6 +174,8 @@ class RunTask:
     time_limit: float | None = None
     people_tracker: tuple[tuple[str, float], ...] = ()
     navigation: dict[str, Any] = field(default_factory=dict)
+    #: ROS outputs of this run (a cogarch.ros.session.RosOptions: a bag to record...).
+    ros: Any = None
 
 
 @dataclass
@@ -200,7 +202,6 @@ def run_once(task: RunTask) -> RunOutcome:
     from cogarch.runtime import COMPONENTS
     from cogarch.sim.adapter import make_sim_runtime
     from cogarch.sim.scenario import load_scenario
-    from cogarch.tier4_skills.navigation.skill import NavigationStatus
 
     started = time.perf_counter()
     scenario = load_scenario(task.scenario)
@@ -221,21 +222,16 @@ def run_once(task: RunTask) -> RunOutcome:
     runtime.add(COMPONENTS.resolve("people_detector")(**dict(task.people_tracker)))
     runtime.activate("people_detector")
     runtime.activate("navigation")
-    limit = task.time_limit if task.time_limit is not None else (scenario.duration or 300.0)
-    deadline = runtime.clock.now() + limit
-    reached, reason = True, ""
-    for goal in scenario.goals:
-        # Waypoints are passed through, not turned to: every method pays the same, and the
-        # paper's tau is the time to cover the route.
-        navigation.set_goal(goal.pose[0], goal.pose[1])
-        runtime.run(until=lambda: navigation.status is not NavigationStatus.ACTIVE
-                    or runtime.clock.now() >= deadline)
-        if navigation.status is NavigationStatus.FAILED:
-            reached, reason = False, f"{goal.name}: {navigation.failure_reason}"
-            break
-        if navigation.status is not NavigationStatus.SUCCEEDED:
-            reached, reason = False, f"{goal.name}: time limit {limit:g} s"
-            break
+    ros_session = None
+    if task.ros is not None:
+        from cogarch.ros.session import attach
+
+        ros_session = attach(runtime, task.ros)
+    try:
+        reached, reason = _visit_goals(runtime, navigation, scenario, task)
+    finally:
+        if ros_session is not None:
+            ros_session.close()
     robot = world.robot_trajectory()
     people, moods = {}, {}
     for person in world.people:
@@ -246,6 +242,25 @@ def run_once(task: RunTask) -> RunOutcome:
                                        [(g.pose[0], g.pose[1]) for g in scenario.goals])
     outcome.wall_time = time.perf_counter() - started
     return outcome
+
+
+def _visit_goals(runtime: Any, navigation: Any, scenario: Any, task: RunTask) -> tuple[bool, str]:
+    """Drive to each goal in turn; (reached all, why not)."""
+    from cogarch.tier4_skills.navigation.skill import NavigationStatus
+
+    limit = task.time_limit if task.time_limit is not None else (scenario.duration or 300.0)
+    deadline = runtime.clock.now() + limit
+    for goal in scenario.goals:
+        # Waypoints are passed through, not turned to: every method pays the same, and the
+        # paper's tau is the time to cover the route.
+        navigation.set_goal(goal.pose[0], goal.pose[1])
+        runtime.run(until=lambda: navigation.status is not NavigationStatus.ACTIVE
+                    or runtime.clock.now() >= deadline)
+        if navigation.status is NavigationStatus.FAILED:
+            return False, f"{goal.name}: {navigation.failure_reason}"
+        if navigation.status is not NavigationStatus.SUCCEEDED:
+            return False, f"{goal.name}: time limit {limit:g} s"
+    return True, ""
 
 
 def run_safely(task: RunTask) -> RunOutcome:

@@ -325,6 +325,12 @@ class World:
             self._scan_step = self.steps
         return self._scan
 
+    @property
+    def last_scan(self) -> LaserScan | None:
+        """The scan last taken (None before the first), without taking one: a recorder reads
+        it without drawing from the noise stream."""
+        return self._scan
+
     def observe_people(self) -> list[PersonObservation]:
         """What the simulated people sensor sees now, in base_link."""
         robot = self.robot
