@@ -30,6 +30,7 @@ BENCHMARKS = [
     "bench_planner",
     "bench_simulation",
     "bench_elevator",
+    "bench_ros",
 ]
 
 

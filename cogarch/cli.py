@@ -25,6 +25,7 @@ COMMANDS: dict[str, str] = {
     "run": "cogarch.elevator.commands:register",
     "mission": "cogarch.mission_commands:register",
     "costmap": "cogarch.tier4_skills.navigation.commands:register",
+    "replay": "cogarch.ros.commands:register_replay",
 }
 
 #: Exit code for invalid input (a bad file, key or value).

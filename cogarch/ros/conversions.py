@@ -163,55 +163,54 @@ def path_msg(points: Sequence[tuple[float, float]], t: float, frame: str = "map"
 
 
 # ---------------------------------------------------------------------------------- people
-def _marker(t: float, frame: str, ns: str, marker_id: int, kind: int, pose: Any,
+def _marker(head: Any, ns: str, marker_id: int, kind: int, pose: Any,
             scale: tuple[float, float, float], colour: tuple[float, float, float, float],
-            text: str = "", lifetime: float = 0.0) -> Any:
+            text: str = "", empty: tuple[Any, Any, Any] | None = None) -> Any:
+    lifetime, texture, mesh = empty or _empty_parts(head)
     return TYPES.Marker(
-        header=header(t, frame), ns=ns, id=marker_id, type=kind, action=TYPES.Marker.ADD,
+        header=head, ns=ns, id=marker_id, type=kind, action=TYPES.Marker.ADD,
         pose=pose, scale=TYPES.Vector3(x=scale[0], y=scale[1], z=scale[2]),
         color=TYPES.ColorRGBA(r=colour[0], g=colour[1], b=colour[2], a=colour[3]),
-        lifetime=TYPES.Duration(sec=int(lifetime), nanosec=int((lifetime % 1) * 1e9)),
-        frame_locked=False, points=[], colors=[], texture_resource="",
-        texture=TYPES.CompressedImage(header=header(t, frame), format="",
-                                      data=np.zeros(0, dtype=np.uint8)),
-        uv_coordinates=[], text=text, mesh_resource="",
-        mesh_file=_empty_mesh_file(), mesh_use_embedded_materials=False)
+        lifetime=lifetime, frame_locked=False, points=[], colors=[], texture_resource="",
+        texture=texture, uv_coordinates=[], text=text, mesh_resource="", mesh_file=mesh,
+        mesh_use_embedded_materials=False)
 
 
-def _empty_mesh_file() -> Any:
-    from cogarch.ros.messages import typestore
-
-    return typestore().types["visualization_msgs/msg/MeshFile"](
-        filename="", data=np.zeros(0, dtype=np.uint8))
+def _empty_parts(head: Any) -> tuple[Any, Any, Any]:
+    """The parts every marker here leaves empty (no lifetime, texture or mesh), built once
+    per message: the markers share them."""
+    nothing = np.zeros(0, dtype=np.uint8)
+    return (TYPES.Duration(sec=0, nanosec=0),
+            TYPES.CompressedImage(header=head, format="", data=nothing),
+            TYPES.MeshFile(filename="", data=nothing))
 
 
 def people_markers(people: Sequence[Any], t: float, frame: str = "map",
                    zone_radius: dict[str, float] | None = None) -> Any:
-    """visualization_msgs/MarkerArray: per person a disc of its personal zone coloured by mood,
-    the body, and a label with id and mood. A DELETEALL first, so people who left vanish.
+    """visualization_msgs/MarkerArray: per person a disc of its personal zone coloured by mood
+    and a label with id and mood above it. A DELETEALL first, so people who left vanish.
 
     Args:
         people: objects with ``id``, ``x``, ``y``, ``yaw`` and ``mood`` (navigation's Person).
         zone_radius: personal-zone radius by mood (the paper's by default).
     """
     radius = zone_radius or PERSONAL_ZONE_RADIUS
-    clear = _marker(t, frame, "people", 0, TYPES.Marker.CUBE, pose2d(0, 0), (1, 1, 1),
-                    (0, 0, 0, 0))
+    head = header(t, frame)
+    empty = _empty_parts(head)
+    clear = _marker(head, "people", 0, TYPES.Marker.CUBE, pose2d(0, 0), (1, 1, 1),
+                    (0, 0, 0, 0), empty=empty)
     clear.action = TYPES.Marker.DELETEALL
     markers = [clear]
     for i, person in enumerate(people):
         mood = person.mood if person.mood in MOOD_COLOURS else "neutral"
         r, g, b, a = MOOD_COLOURS[mood]
         zone = 2.0 * radius.get(mood, radius.get("neutral", 0.9))
-        markers.append(_marker(t, frame, "personal_zone", i, TYPES.Marker.CYLINDER,
+        markers.append(_marker(head, "personal_zone", i, TYPES.Marker.CYLINDER,
                                pose2d(person.x, person.y, 0.0, 0.01), (zone, zone, 0.02),
-                               (r, g, b, a)))
-        markers.append(_marker(t, frame, "body", i, TYPES.Marker.CYLINDER,
-                               pose2d(person.x, person.y, person.yaw, 0.85), (0.4, 0.4, 1.7),
-                               (r, g, b, 0.9)))
-        markers.append(_marker(t, frame, "label", i, TYPES.Marker.TEXT_VIEW_FACING,
-                               pose2d(person.x, person.y, 0.0, 2.0), (0.0, 0.0, 0.25),
-                               (1.0, 1.0, 1.0, 1.0), text=f"{person.id} ({mood})"))
+                               (r, g, b, a), empty=empty))
+        markers.append(_marker(head, "label", i, TYPES.Marker.TEXT_VIEW_FACING,
+                               pose2d(person.x, person.y, 0.0, 1.8), (0.0, 0.0, 0.25),
+                               (r, g, b, 1.0), text=f"{person.id} ({mood})", empty=empty))
     return TYPES.MarkerArray(markers=markers)
 
 

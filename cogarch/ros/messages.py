@@ -69,14 +69,17 @@ class _Types:
         "CameraInfo": "sensor_msgs/msg/CameraInfo",
         "Marker": "visualization_msgs/msg/Marker",
         "MarkerArray": "visualization_msgs/msg/MarkerArray",
+        "MeshFile": "visualization_msgs/msg/MeshFile",
     }
 
     def __getattr__(self, short: str) -> Any:
         try:
-            return typestore().types[self._SHORT[short]]
+            cls = typestore().types[self._SHORT[short]]
         except KeyError:
             raise AttributeError(f"no ROS message type '{short}' in cogarch.ros.messages "
                                  f"(known: {', '.join(sorted(self._SHORT))})") from None
+        setattr(self, short, cls)  # found once: later look-ups are plain attributes
+        return cls
 
     def name(self, short: str) -> str:
         """The full type name (``sensor_msgs/msg/LaserScan``) of a short name."""

@@ -96,8 +96,11 @@ class McapRecorder:
         self.write_time += time.perf_counter() - started
 
     def write(self, topic: str, data: bytes, t: float) -> None:
+        self.write_ns(topic, data, max(0, int(round(t * 1e9))))
+
+    def write_ns(self, topic: str, data: bytes, ns: int) -> None:
+        """One message stamped ``ns`` nanoseconds (a bag's own log time, copied exactly)."""
         started = time.perf_counter()
-        ns = max(0, int(round(t * 1e9)))
         self._sequence[topic] += 1
         self._writer.add_message(channel_id=self._channels[topic], log_time=ns, data=data,
                                  publish_time=ns, sequence=self._sequence[topic])

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Collection
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -84,20 +85,33 @@ class RunPublisher(Component):
             a new scan was taken.
         costmap_rate_hz: the costmaps at most this often, and only when they changed (Nav2's
             ``publish_frequency`` is 1 Hz).
+        people_rate_hz: /people and /people/poses at most this often (their markers are the
+            dearest messages to build and encode).
         map_frame, odom_frame: the frames of the map and of odometry.
+        only: publish only these topics (None: all of TOPICS); the bag replay publishes
+            just what it computes.
+        time_offset: seconds added to the clock for stamps (the replay stamps in the bag's
+            time, which starts far from 0).
     """
 
     name = "ros_publisher"
-    rate_hz = 10.0
+    #: 5 Hz keeps recording under a tenth of a run's time (benchmarks/bench_ros.py): encoding
+    #: in Python costs about as much per message as a simulation step.
+    rate_hz = 5.0
 
     def __init__(self, sinks: list[TopicSink], *, name: str | None = None,
                  rate_hz: float | None = None, costmap_rate_hz: float = 1.0,
-                 map_frame: str = "map", odom_frame: str = "odom") -> None:
+                 people_rate_hz: float = 2.5,
+                 map_frame: str = "map", odom_frame: str = "odom",
+                 only: Collection[str] | None = None, time_offset: float = 0.0) -> None:
         super().__init__(name, rate_hz=rate_hz)
         self.sinks = list(sinks)
         self.costmap_period = 1.0 / costmap_rate_hz
+        self.people_period = 1.0 / people_rate_hz
         self.map_frame = map_frame
         self.odom_frame = odom_frame
+        self.only = None if only is None else frozenset(only)
+        self.time_offset = float(time_offset)
         self.counts: dict[str, int] = {}
         #: Wall seconds spent publishing (sampling, encoding, the sinks): the recording's cost.
         self.wall_time = 0.0
@@ -124,20 +138,22 @@ class RunPublisher(Component):
 
     def publish(self, topic: str, message: Any, t: float | None = None) -> None:
         """Encode ``message`` once and hand it to every sink."""
+        if self.only is not None and topic not in self.only:
+            return
         if topic not in self._declared:
             spec = TOPICS.get(topic) or Topic(topic, message.__msgtype__)
             for sink in self.sinks:
                 sink.add_topic(spec)
             self._declared.add(topic)
         data = encode(message)
-        stamp = self.now if t is None else t
+        stamp = self.now + self.time_offset if t is None else t
         for sink in self.sinks:
             sink.write(topic, data, stamp)
         self.counts[topic] = self.counts.get(topic, 0) + 1
 
     def step(self) -> None:
         started = time.perf_counter()
-        now = self.now
+        now = self.now + self.time_offset
         self._frames(now)
         self._robot(now)
         self._map(now)
@@ -226,10 +242,13 @@ class RunPublisher(Component):
     def _people(self, now: float) -> None:
         from cogarch.tier4_skills.navigation.people import people_from_graph
 
+        if now - self._last.get("people_sent", -1e18) < self.people_period - 1e-9:
+            return
         people = people_from_graph(self.graph, self.map_frame)
         if not people and not self._last.get("people"):
             return  # nobody now and nobody before: nothing to clear
         self._last["people"] = bool(people)
+        self._last["people_sent"] = now
         self.publish("/people", conv.people_markers(people, now, self.map_frame))
         self.publish("/people/poses", conv.people_poses(people, now, self.map_frame))
 
