@@ -85,11 +85,12 @@ def test_the_bag_has_the_ros_topics_with_their_types(exp2_bag):
         "/local_costmap/costmap": "nav_msgs/msg/OccupancyGrid", "/plan": "nav_msgs/msg/Path",
         "/cmd_vel": "geometry_msgs/msg/Twist", "/people": "visualization_msgs/msg/MarkerArray",
         "/people/poses": "geometry_msgs/msg/PoseArray"}
-    # 10 Hz for 8 s, plus the final state when the session closes.
-    assert 80 <= len(bag["/odom"]) <= 82
+    # 5 Hz for 8 s, plus the final state when the session closes.
+    assert 40 <= len(bag["/odom"]) <= 42
     assert len(bag["/map"]) == 1
     assert 8 <= len(bag["/global_costmap/costmap"]) <= 10  # at most 1 Hz
-    assert len(bag["/scan"]) >= 75
+    assert len(bag["/scan"]) >= 38
+    assert 16 <= len(bag["/people"]) <= 22  # at most 2.5 Hz
 
 
 def test_stamps_are_simulated_time_in_order(exp2_bag):
@@ -102,7 +103,7 @@ def test_stamps_are_simulated_time_in_order(exp2_bag):
         # The clock may stand one tick past the last world step.
         assert 0 <= times[0] and times[-1] <= (outcome.sim_time + 0.1) * 1e9, topic
     tf_times = [t for t, _ in bag["/tf"]]
-    assert tf_times[1] - tf_times[0] == 100_000_000  # 10 Hz on the simulated clock
+    assert tf_times[1] - tf_times[0] == 200_000_000  # 5 Hz on the simulated clock
 
 
 def test_values_match_the_run(exp2_bag):
