@@ -103,3 +103,24 @@ def test_a_client_decodes_scans_and_people_during_a_run():
     zones = [m for m in people.markers if m.ns == "personal_zone"]
     assert zones and all(m.scale.x in (1.2, 1.8, 3.2) for m in zones)
     assert "result" in outcome
+
+
+def test_the_foxglove_layout_is_generated_and_shows_published_topics():
+    import importlib.util
+
+    from cogarch.ros.run_topics import TOPICS
+
+    path = Path(__file__).resolve().parents[1] / "docs" / "make_foxglove_layout.py"
+    spec = importlib.util.spec_from_file_location("make_foxglove_layout", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    committed = json.loads(module.OUT.read_text())
+    assert committed == json.loads(module.layout().to_json()), \
+        "docs/foxglove_layout.json is stale: run python docs/make_foxglove_layout.py"
+    scene, side = (item["content"] for item in committed["content"]["items"])
+    assert scene["panelType"] == "ThreeDee"
+    shown = set(scene["config"]["topics"]) | {
+        p["panel"]["config"]["topicPath"].rsplit(".", 1)[0] for p in side["panels"]}
+    assert shown <= set(TOPICS)
+    assert {"/map", "/global_costmap/costmap", "/local_costmap/costmap", "/people", "/plan",
+            "/mission/state", "/mission/plan"} <= shown

@@ -34,6 +34,8 @@ from cogarch.tier4_skills.people.observations import PersonObservation
 #: The topics the replay computes and adds to the output bag.
 DERIVED_TOPICS = ("/people", "/people/poses", "/global_costmap/costmap",
                   "/local_costmap/costmap")
+#: Where an input topic of the same name as a computed one goes in the output bag.
+RECORDED_PREFIX = "/recorded"
 
 
 @dataclass(frozen=True)
@@ -278,13 +280,16 @@ def replay_bag(bag: str | Path, out: str | Path, *, topics: ReplayTopics | None 
                 except (KeyError, TypeError) as exc:
                     skipped.setdefault(topic, f"{msgtype} has no ROS 2 equivalent ({exc})")
                     continue
-            # The original topics, unchanged (ROS 1 messages re-encoded as ROS 2).
-            if topic not in channels:
-                recorder.add_topic(Topic(topic, msgtype, latched=topic in (topics.map,
-                                                                          topics.tf_static)))
-                channels.add(topic)
-            recorder.write_ns(topic, bytes(raw) if reader.is2 else encode(msg), t_ns)
-            copied[topic] = copied.get(topic, 0) + 1
+            # The original topics, unchanged (ROS 1 messages re-encoded as ROS 2); one the
+            # replay computes itself (a cogarch recording's /people) keeps its data under
+            # RECORDED_PREFIX.
+            out_topic = RECORDED_PREFIX + topic if topic in DERIVED_TOPICS else topic
+            if out_topic not in channels:
+                recorder.add_topic(Topic(out_topic, msgtype,
+                                         latched=topic in (topics.map, topics.tf_static)))
+                channels.add(out_topic)
+            recorder.write_ns(out_topic, bytes(raw) if reader.is2 else encode(msg), t_ns)
+            copied[out_topic] = copied.get(out_topic, 0) + 1
             if topic in (topics.tf, topics.tf_static):
                 for tr in msg.transforms:
                     parent, child, transform = conv.transform_from_msg(tr)
