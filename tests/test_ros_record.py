@@ -197,3 +197,37 @@ def test_a_mission_records_its_state_plan_and_dispatches(tmp_path):
 def test_record_must_be_an_mcap_file(tmp_path, capsys):
     assert main(["sim", str(EXP2), "--record", str(tmp_path / "run.bag")]) == 2
     assert "must be a .mcap file" in capsys.readouterr().err
+
+
+def test_an_elevator_run_records_speech_and_mission_state(tmp_path):
+    from cogarch.elevator.run import run_challenge
+
+    bag_path = tmp_path / "elevator.mcap"
+    result = run_challenge(REPO / "examples" / "elevator_challenge", seed=0, time_limit=12,
+                           figures=False, ros=RosOptions(record=bag_path))
+    assert result.report["ros"]["bag"] == str(bag_path)
+    assert result.report["ros"]["bag_bytes"] == bag_path.stat().st_size
+    bag = read_bag(bag_path)
+    said = [m.data for _, m in bag["/speech"]]
+    assert any(s.startswith("robot: ") and "I have to go to Pizzeria" in s for s in said)
+    assert len(bag["/mission/state"]) >= 2 and bag["/mission/plan"]
+    assert result.report["ros"]["topics"]["/speech"] == len(said)
+
+
+@pytest.mark.slow
+def test_the_cli_records_a_full_elevator_run_and_every_experiment_run(tmp_path):
+    bag_path = tmp_path / "run.mcap"
+    assert main(["run", str(REPO / "examples" / "elevator_challenge"), "--quiet",
+                 "--record", str(bag_path)]) == 0
+    bag = read_bag(bag_path)
+    states = [m.data for _, m in bag["/mission/state"]]
+    assert states[-1] == "finished: succeeded"
+    floors = {round(m.info.origin.position.x, 3) for _, m in bag["/map"]}
+    assert len(bag["/map"]) >= 1 and floors
+    out = tmp_path / "exp"
+    assert main(["experiment", "paper", "--exp", "2", "--seeds", "1", "--methods",
+                 "default,mood", "--jobs", "1", "--out", str(out / "results"),
+                 "--record", str(out / "bags")]) == 0
+    assert sorted(p.name for p in (out / "bags").iterdir()) == ["exp2_default_seed0.mcap",
+                                                                 "exp2_mood_seed0.mcap"]
+    assert read_bag(out / "bags" / "exp2_mood_seed0.mcap")["/people"]
