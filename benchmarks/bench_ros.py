@@ -54,7 +54,7 @@ def run(quick: bool) -> list[dict]:
         {"benchmark": "ros: MCAP of one elevator run, size",
          "measured": size / 1e6, "unit": "MB", "target": "reported",
          "reference": f"{messages} messages, {sim_time:.0f} s simulated"},
-        {"benchmark": "ros: MCAP of one elevator run, time in the writer (mcap, zstd)",
+        {"benchmark": "ros: MCAP of one elevator run, time in the writer (mcap, lz4)",
          "measured": write_time, "unit": "s", "target": "reported",
          "reference": f"encoding and sampling included: {publish_time:.2f} s"},
     ]

@@ -90,7 +90,7 @@ def test_the_bag_has_the_ros_topics_with_their_types(exp2_bag):
     assert len(bag["/map"]) == 1
     assert 8 <= len(bag["/global_costmap/costmap"]) <= 10  # at most 1 Hz
     assert len(bag["/scan"]) >= 38
-    assert 16 <= len(bag["/people"]) <= 22  # at most 2.5 Hz
+    assert 14 <= len(bag["/people"]) <= 18  # at most 2 Hz
 
 
 def test_stamps_are_simulated_time_in_order(exp2_bag):
@@ -231,3 +231,11 @@ def test_the_cli_records_a_full_elevator_run_and_every_experiment_run(tmp_path):
     assert sorted(p.name for p in (out / "bags").iterdir()) == ["exp2_default_seed0.mcap",
                                                                  "exp2_mood_seed0.mcap"]
     assert read_bag(out / "bags" / "exp2_mood_seed0.mcap")["/people"]
+
+
+def test_a_bag_that_cannot_be_written_is_one_clear_error(tmp_path, capsys):
+    blocker = tmp_path / "not_a_directory"
+    blocker.write_text("")
+    assert main(["sim", str(EXP2), "--time-limit", "1", "--out", str(tmp_path / "o"),
+                 "--record", str(blocker / "run.mcap")]) == 2
+    assert "cannot write the bag" in capsys.readouterr().err

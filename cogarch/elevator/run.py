@@ -291,12 +291,12 @@ def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None
               + (f", faults {', '.join(sworld.faults)}" if sworld.faults else ""), file=echo)
     failure: str | None = None
     ros_session = None
+    if ros is not None:  # before the run: a bag that cannot be written is bad input
+        from cogarch.ros.session import attach
+
+        ros_session = attach(runtime, ros)
     try:
         runtime.activate(machine.name)
-        if ros is not None:
-            from cogarch.ros.session import attach
-
-            ros_session = attach(runtime, ros)
         runtime.run(duration=config.time_limit + 1.0, until=lambda: machine.finished)
     except Exception as exc:  # noqa: BLE001 - a crash is a failed run with its reason
         failure = "the run crashed: " + "".join(

@@ -87,7 +87,13 @@ def transform_from_msg(msg: Any) -> tuple[str, str, Any]:
 def _covariance(diagonal: Sequence[float]) -> np.ndarray:
     cov = np.zeros(36, dtype=np.float64)
     cov[[0, 7, 14, 21, 28, 35]] = diagonal
+    cov.flags.writeable = False  # shared by every message
     return cov
+
+
+#: Planar odometry: x, y and yaw known, z, roll and pitch not measured (REP 105 practice).
+_POSE_COVARIANCE = _covariance([1e-3, 1e-3, 1e6, 1e6, 1e6, 1e-3])
+_TWIST_COVARIANCE = _covariance([1e-3, 1e6, 1e6, 1e6, 1e6, 1e-3])
 
 
 def odometry_msg(t: float, pose: tuple[float, float, float], linear: float, angular: float,
@@ -95,10 +101,9 @@ def odometry_msg(t: float, pose: tuple[float, float, float], linear: float, angu
     """nav_msgs/Odometry: the odometry pose in ``frame``, the velocity in ``child``."""
     return TYPES.Odometry(
         header=header(t, frame), child_frame_id=child,
-        pose=TYPES.PoseWithCovariance(pose=pose2d(*pose),
-                                      covariance=_covariance([1e-3, 1e-3, 1e6, 1e6, 1e6, 1e-3])),
+        pose=TYPES.PoseWithCovariance(pose=pose2d(*pose), covariance=_POSE_COVARIANCE),
         twist=TYPES.TwistWithCovariance(twist=twist_msg(linear, angular),
-                                        covariance=_covariance([1e-3, 1e6, 1e6, 1e6, 1e6, 1e-3])))
+                                        covariance=_TWIST_COVARIANCE))
 
 
 def odometry_from_msg(msg: Any) -> tuple[float, float, float]:
@@ -154,12 +159,13 @@ def path_msg(points: Sequence[tuple[float, float]], t: float, frame: str = "map"
     """nav_msgs/Path through ``points``, each pose heading to the next."""
     poses = []
     n = len(points)
+    head = header(t, frame)  # one header object for the path and all its poses
     for i, (x, y) in enumerate(points):
         nx, ny = points[min(i + 1, n - 1)]
         px, py = points[max(i - 1, 0)]
         yaw = math.atan2(ny - py, nx - px) if n > 1 else 0.0
-        poses.append(TYPES.PoseStamped(header=header(t, frame), pose=pose2d(x, y, yaw)))
-    return TYPES.Path(header=header(t, frame), poses=poses)
+        poses.append(TYPES.PoseStamped(header=head, pose=pose2d(x, y, yaw)))
+    return TYPES.Path(header=head, poses=poses)
 
 
 # ---------------------------------------------------------------------------------- people

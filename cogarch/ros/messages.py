@@ -14,14 +14,17 @@ import math
 from functools import lru_cache
 from typing import Any
 
-from cogarch.errors import CogarchError
+from cogarch.errors import ConfigError
 
 #: The ROS 2 distribution whose message definitions are used (TIAGo's ROS 2 release).
 ROS_DISTRO = "humble"
 
 
-class RosError(CogarchError):
-    """A ROS bag or message that cannot be read or written (naming the file and topic)."""
+class RosError(ConfigError):
+    """A ROS bag or message that cannot be read or written (naming the file and topic).
+
+    Bad input like any other (exit code 2), so an experiment sweep stops on it instead of
+    counting every run as crashed."""
 
 
 def _missing(exc: ImportError) -> RosError:

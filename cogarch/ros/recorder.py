@@ -71,7 +71,9 @@ class McapRecorder:
             self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
         except OSError as exc:
             raise RosError(f"cannot write the bag {self.path}: {exc.strerror or exc}") from None
-        self._writer = Writer(self._file, compression=CompressionType.ZSTD)
+        # LZ4: about half zstd's time for a somewhat larger file; ros2 bag, RViz and
+        # Foxglove read both.
+        self._writer = Writer(self._file, compression=CompressionType.LZ4)
         self._writer.start(profile="ros2", library=f"cogarch {__version__}")
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}

@@ -101,7 +101,7 @@ class RunPublisher(Component):
 
     def __init__(self, sinks: list[TopicSink], *, name: str | None = None,
                  rate_hz: float | None = None, costmap_rate_hz: float = 1.0,
-                 people_rate_hz: float = 2.5,
+                 people_rate_hz: float = 2.0,
                  map_frame: str = "map", odom_frame: str = "odom",
                  only: Collection[str] | None = None, time_offset: float = 0.0) -> None:
         super().__init__(name, rate_hz=rate_hz)

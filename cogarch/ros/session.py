@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -73,6 +74,9 @@ class RosSession:
         if sinks:
             runtime.add(self.publisher)
             runtime.activate(self.publisher.name)
+        if self.live is not None:
+            print(f"cogarch: serving the run live on {self.live.url} (Foxglove: Open "
+                  "connection -> Foxglove WebSocket)", file=sys.stderr, flush=True)
 
     def close(self) -> dict[str, Any]:
         """Publish the last state, close the sinks; returns what was written."""
