@@ -124,3 +124,18 @@ def test_the_foxglove_layout_is_generated_and_shows_published_topics():
     assert shown <= set(TOPICS)
     assert {"/map", "/global_costmap/costmap", "/local_costmap/costmap", "/people", "/plan",
             "/mission/state", "/mission/plan"} <= shown
+
+
+def test_realtime_pacing_keeps_simulated_stamps_and_waits_for_the_wall_clock():
+    from cogarch.clock import PacedClock, SimClock
+
+    paced = PacedClock(SimClock(5.0))
+    started = time.monotonic()
+    paced.wait_until(5.3)
+    assert time.monotonic() - started >= 0.29
+    assert paced.now() == 5.3  # the simulated time, not the wall's
+    late = time.monotonic()
+    paced.wait_until(5.0)  # the past: no wait
+    assert time.monotonic() - late < 0.05 and paced.now() == 5.3
+    with pytest.raises(ValueError, match="speed must be > 0"):
+        PacedClock(SimClock(), speed=0)
