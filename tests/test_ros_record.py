@@ -90,7 +90,7 @@ def test_the_bag_has_the_ros_topics_with_their_types(exp2_bag):
     assert len(bag["/map"]) == 1
     assert 8 <= len(bag["/global_costmap/costmap"]) <= 10  # at most 1 Hz
     assert len(bag["/scan"]) >= 38
-    assert 14 <= len(bag["/people"]) <= 18  # at most 2 Hz
+    assert 4 <= len(bag["/people"]) <= 18  # at most 2 Hz, when they changed or every 2 s
 
 
 def test_stamps_are_simulated_time_in_order(exp2_bag):

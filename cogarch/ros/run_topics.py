@@ -25,6 +25,10 @@ from cogarch.ros.messages import TYPES, encode, string
 
 #: A transform arc whose stamp has not moved for this long (s) is static (/tf_static).
 STATIC_AFTER = 1.0
+#: /people is sent again when someone moved this far (m) ...
+PEOPLE_MOVED = 0.05
+#: ... and /people and /cmd_vel at least this often (s), unchanged or not.
+KEEPALIVE = 2.0
 
 
 @dataclass(frozen=True)
@@ -85,8 +89,8 @@ class RunPublisher(Component):
             a new scan was taken.
         costmap_rate_hz: the costmaps at most this often, and only when they changed (Nav2's
             ``publish_frequency`` is 1 Hz).
-        people_rate_hz: /people and /people/poses at most this often (their markers are the
-            dearest messages to build and encode).
+        people_rate_hz: /people and /people/poses at most this often, when they changed
+            (their markers are the dearest messages to build and encode).
         map_frame, odom_frame: the frames of the map and of odometry.
         only: publish only these topics (None: all of TOPICS); the bag replay publishes
             just what it computes.
@@ -204,7 +208,9 @@ class RunPublisher(Component):
         command = getattr(navigation, "velocity", None) if navigation is not None else None
         if command is None and body is not None:
             command = (body.cmd_v, body.cmd_w)
-        if command is not None:
+        if command is not None and (command != self._last.get("cmd") or now - self._last.get(
+                "cmd_sent", -1e18) >= KEEPALIVE - 1e-9):
+            self._last["cmd"], self._last["cmd_sent"] = command, now
             self.publish("/cmd_vel", conv.twist_msg(*command))
         # The simulated laser draws noise when asked: read the scan the world already took.
         scan = getattr(world, "last_scan", None) if world is not None else robot.laser_scan() \
@@ -245,9 +251,16 @@ class RunPublisher(Component):
         if now - self._last.get("people_sent", -1e18) < self.people_period - 1e-9:
             return
         people = people_from_graph(self.graph, self.map_frame)
+        # Markers are the dearest messages: sent again only when someone came, went, moved
+        # by PEOPLE_MOVED or changed mood, and every KEEPALIVE for viewers who join late.
+        seen = tuple((p.id, p.mood, round(p.x / PEOPLE_MOVED), round(p.y / PEOPLE_MOVED))
+                     for p in people)
+        if seen == self._last.get("people") and \
+                now - self._last.get("people_sent", -1e18) < KEEPALIVE - 1e-9:
+            return
         if not people and not self._last.get("people"):
             return  # nobody now and nobody before: nothing to clear
-        self._last["people"] = bool(people)
+        self._last["people"] = seen
         self._last["people_sent"] = now
         self.publish("/people", conv.people_markers(people, now, self.map_frame))
         self.publish("/people/poses", conv.people_poses(people, now, self.map_frame))
