@@ -220,6 +220,8 @@ class RunTask:
     time_limit: float | None = None
     people_tracker: tuple[tuple[str, float], ...] = ()
     navigation: dict[str, Any] = field(default_factory=dict)
+    #: ROS outputs of this run (a cogarch.ros.session.RosOptions: a bag to record...).
+    ros: Any = None
 
 
 @dataclass
@@ -246,7 +248,6 @@ def run_once(task: RunTask) -> RunOutcome:
     from cogarch.runtime import COMPONENTS
     from cogarch.sim.adapter import make_sim_runtime
     from cogarch.sim.scenario import load_scenario
-    from cogarch.tier4_skills.navigation.skill import NavigationStatus
 
     started = time.perf_counter()
     scenario = load_scenario(task.scenario)
@@ -267,26 +268,16 @@ def run_once(task: RunTask) -> RunOutcome:
     runtime.add(COMPONENTS.resolve("people_detector")(**dict(task.people_tracker)))
     runtime.activate("people_detector")
     runtime.activate("navigation")
-    limit = task.time_limit if task.time_limit is not None else (scenario.duration or 300.0)
-    deadline = runtime.clock.now() + limit
-    reached, reason = True, ""
-    notes: list[str] = []
-    for goal in scenario.goals:
-        # Waypoints are passed through, not turned to: every method pays the same, and the
-        # paper's tau is the time to cover the route.
-        navigation.set_goal(goal.pose[0], goal.pose[1])
-        runtime.run(until=lambda: navigation.status is not NavigationStatus.ACTIVE
-                    or runtime.clock.now() >= deadline)
-        if navigation.status is NavigationStatus.FAILED:
-            reached, reason = False, f"{goal.name}: {navigation.failure_reason}"
-            break
-        if navigation.status is not NavigationStatus.SUCCEEDED:
-            reached, reason = False, f"{goal.name}: time limit {limit:g} s"
-            break
-        if getattr(navigation, "result_reason", ""):  # an approach, a zone crossed
-            notes.append(f"{goal.name}: {navigation.result_reason}")
-    if reached:
-        reason = "; ".join(notes)
+    ros_session = None
+    if task.ros is not None:
+        from cogarch.ros.session import attach
+
+        ros_session = attach(runtime, task.ros)
+    try:
+        reached, reason = _visit_goals(runtime, navigation, scenario, task)
+    finally:
+        if ros_session is not None:
+            ros_session.close()
     robot = world.robot_trajectory()
     people, moods = {}, {}
     for person in world.people:
@@ -314,6 +305,28 @@ def reaction_counts(events: Sequence[Any], reacting: bool) -> dict[str, float]:
     return {"reactions_scared": float(kinds.count("scared")),
             "reactions_blocking": float(kinds.count("threatening")),
             "reactions_total": float(len(kinds))}
+
+
+def _visit_goals(runtime: Any, navigation: Any, scenario: Any, task: RunTask) -> tuple[bool, str]:
+    """Drive to each goal in turn; (reached all, why not -- or how, for an approach)."""
+    from cogarch.tier4_skills.navigation.skill import NavigationStatus
+
+    limit = task.time_limit if task.time_limit is not None else (scenario.duration or 300.0)
+    deadline = runtime.clock.now() + limit
+    notes: list[str] = []
+    for goal in scenario.goals:
+        # Waypoints are passed through, not turned to: every method pays the same, and the
+        # paper's tau is the time to cover the route.
+        navigation.set_goal(goal.pose[0], goal.pose[1])
+        runtime.run(until=lambda: navigation.status is not NavigationStatus.ACTIVE
+                    or runtime.clock.now() >= deadline)
+        if navigation.status is NavigationStatus.FAILED:
+            return False, f"{goal.name}: {navigation.failure_reason}"
+        if navigation.status is not NavigationStatus.SUCCEEDED:
+            return False, f"{goal.name}: time limit {limit:g} s"
+        if getattr(navigation, "result_reason", ""):  # an approach, a zone crossed
+            notes.append(f"{goal.name}: {navigation.result_reason}")
+    return True, "; ".join(notes)
 
 
 def run_safely(task: RunTask) -> RunOutcome:
