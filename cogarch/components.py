@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+import logging
 from typing import TYPE_CHECKING, Any, ClassVar
 
 if TYPE_CHECKING:
@@ -16,6 +17,57 @@ class ComponentState(enum.Enum):
     INACTIVE = "inactive"
     ACTIVE = "active"
     FAILED = "failed"
+
+
+#: The levels of :class:`ComponentLogger`, as Python's logging names them.
+LOG_LEVELS = {"debug": logging.DEBUG, "info": logging.INFO, "warning": logging.WARNING,
+              "error": logging.ERROR}
+
+
+class ComponentLogger:
+    """``self.log.info("reached %s", waypoint)`` from a component.
+
+    A line carries the component's name and the clock's (simulated) time. It goes to the
+    runtime's log (:meth:`~cogarch.runtime.Runtime.log_lines`, and whoever subscribed with
+    :meth:`~cogarch.runtime.Runtime.subscribe_log`: ``cogarch mission`` writes it to the
+    event log and the console) and to Python's ``logging`` as ``cogarch.<component>``.
+    """
+
+    def __init__(self, component: Component) -> None:
+        self._component = component
+
+    def debug(self, message: str, *args: Any) -> None:
+        self._emit("debug", message, args)
+
+    def info(self, message: str, *args: Any) -> None:
+        self._emit("info", message, args)
+
+    def warning(self, message: str, *args: Any) -> None:
+        self._emit("warning", message, args)
+
+    def error(self, message: str, *args: Any) -> None:
+        self._emit("error", message, args)
+
+    def _emit(self, level: str, message: str, args: tuple[Any, ...]) -> None:
+        text = message % args if args else str(message)
+        component = self._component
+        runtime = component._runtime
+        if runtime is not None:
+            runtime.log_message(component.name, level, text)
+        else:
+            logging.getLogger(f"cogarch.{component.name}").log(LOG_LEVELS[level], text)
+
+
+class _LoggerSlot:
+    """``Component.log``: made on first use; a subclass that sets its own ``self.log``
+    (the mission machine's event log) keeps it, as this is a non-data descriptor."""
+
+    def __get__(self, instance: Component | None, owner: type) -> Any:
+        if instance is None:
+            return self
+        logger = ComponentLogger(instance)
+        instance.__dict__["log"] = logger
+        return logger
 
 
 class Component:
@@ -64,6 +116,10 @@ class Component:
         """Called when a dependency this component activated has failed."""
 
     # ---------------------------------------------------------------- framework-provided API
+    #: ``self.log.info(...)``: lines with this component's name and the clock's time
+    #: (:class:`ComponentLogger`).
+    log = _LoggerSlot()
+
     @property
     def runtime(self) -> Runtime:
         """The runtime this component is wired into."""

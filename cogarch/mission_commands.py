@@ -11,14 +11,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Load the mission and its domain fragments, put the scenario's robot and "
                     "waypoints into the knowledge base, run the mission on the simulator and "
                     "print the event log and the timeline. Exit 0 when the mission's outcome "
-                    "is 'succeeded', 1 when it is not, 2 on invalid input.")
+                    "is 'succeeded', 1 when it is not, 2 on invalid input (found before "
+                    "anything runs: an unknown object in a goal, a PDDL action a state may "
+                    "trigger that no component performs, a bad option).")
     parser.add_argument("mission", help="the mission YAML file")
     parser.add_argument("--scenario", required=True, help="the simulator scenario YAML file")
     parser.add_argument("--seed", type=int, default=None,
                         help="the world's seed (default: the scenario's)")
     parser.add_argument("--out", default=None,
                         help="directory for events.txt, transcript.txt, summary.json, "
-                             "trajectory.png")
+                             "metrics.json, trace.json, trajectory.png")
     parser.add_argument("--time-limit", type=float, default=None, metavar="S",
                         help="simulated seconds (default: the scenario's simulation.duration, "
                              "else 300)")
@@ -26,6 +28,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="the robot's instance name in the knowledge base (default tiago)")
     parser.add_argument("--problem", default=None, metavar="PDDL",
                         help="extra objects and facts (a PDDL problem) for the knowledge base")
+    parser.add_argument("--navigation", default=None, metavar="YAML",
+                        help="navigation parameters (Nav2 names, as the elevator challenge's "
+                             "navigation.yaml) over the defaults; overrides the mission's "
+                             "'navigation:'")
+    parser.add_argument("--max-replans", type=int, default=5, metavar="N",
+                        help="replans the executive may make after failures (default 5)")
+    parser.add_argument("--gif", action="store_true",
+                        help="also write run.gif, an animation of the run (needs --out)")
     parser.add_argument("--quiet", action="store_true", help="only the final outcome line")
     parser.set_defaults(handler=_run)
 
@@ -34,4 +44,5 @@ def _run(args: argparse.Namespace) -> int:
     from cogarch.mission_runner import main_mission
 
     return main_mission(args.mission, args.scenario, args.seed, args.out, args.time_limit,
-                        args.robot, args.problem, args.quiet)
+                        args.robot, args.problem, args.quiet, navigation=args.navigation,
+                        max_replans=args.max_replans, gif=args.gif)

@@ -22,6 +22,8 @@ BUILTIN_COMPONENTS: dict[str, str] = {
     "people_detector": "cogarch.tier4_skills.people.skill:PeopleDetectorSkill",
     "dialogue": "cogarch.tier4_skills.dialogue.skill:DialogueSkill",
     "move": "cogarch.tier3_actions.move:MoveAction",
+    "cross": "cogarch.tier3_actions.move:CrossAction",
+    "proxemic_move": "cogarch.tier3_actions.proxemic_move:ProxemicMoveAction",
     "guide": "cogarch.tier3_actions.guide:GuideAction",
     "open_door": "cogarch.tier3_actions.open_door:OpenDoorAction",
     "social_move": "cogarch.tier3_actions.social_move:SocialMoveAction",
@@ -30,6 +32,19 @@ BUILTIN_COMPONENTS: dict[str, str] = {
 }
 
 COMPONENTS = Registry("component", "cogarch.components", BUILTIN_COMPONENTS)
+
+
+@dataclass(frozen=True)
+class LogLine:
+    """One line a component logged (``self.log.info(...)``): when, how grave, who, what."""
+
+    time: float
+    level: str
+    component: str
+    message: str
+
+    def line(self) -> str:
+        return f"[{self.time:8.2f}s] {self.level:<7} {self.component}: {self.message}"
 
 
 @dataclass(frozen=True)
@@ -72,6 +87,8 @@ class Runtime:
         self._components: dict[str, Component] = {}
         self._activators: dict[str, list[str]] = {}  # component -> its activators, in order
         self._listeners: list[Callable[[RuntimeEvent], None]] = []
+        self.log_lines: list[LogLine] = []
+        self._log_listeners: list[Callable[[LogLine], None]] = []
 
     # ------------------------------------------------------------------------------- wiring
     def add(self, component: Component) -> Component:
@@ -260,3 +277,26 @@ class Runtime:
         self.events.append(event)
         for listener in list(self._listeners):
             listener(event)
+
+    # ------------------------------------------------------------------------------ logging
+    def log_message(self, component: str, level: str, message: str) -> LogLine:
+        """Record a component's log line (what ``Component.log`` calls) and pass it on to the
+        log subscribers and to Python's ``logging`` (``cogarch.<component>``)."""
+        import logging
+
+        from cogarch.components import LOG_LEVELS
+
+        line = LogLine(self.clock.now(), level, component, message)
+        self.log_lines.append(line)
+        for listener in list(self._log_listeners):
+            listener(line)
+        logging.getLogger(f"cogarch.{component}").log(
+            LOG_LEVELS.get(level, logging.INFO), "[%.2f s] %s", line.time, message)
+        return line
+
+    def subscribe_log(self, listener: Callable[[LogLine], None]) -> Callable[[], None]:
+        """Call ``listener`` with every component log line; returns a function that
+        unsubscribes."""
+        self._log_listeners.append(listener)
+        return lambda: (self._log_listeners.remove(listener)
+                        if listener in self._log_listeners else None)

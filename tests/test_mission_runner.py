@@ -77,9 +77,18 @@ def test_cli_exit_codes(tmp_path, capsys):
     assert main(["mission", str(mission), "--scenario", str(scenario)]) == 2
     assert "unknown object 'nowhere'" in capsys.readouterr().err
     nodomain = tmp_path / "bare.yaml"
-    nodomain.write_text("mission: bare\nstates:\n  done: {final: true}\n")
+    nodomain.write_text("mission: bare\nstates:\n  go: {goals: '(robot_at tiago desk)'}\n")
     assert main(["mission", str(nodomain), "--scenario", str(scenario), "--quiet"]) == 2
-    assert "names no domain" in capsys.readouterr().err
+    assert "names no domain but state 'bare/go' sets goals" in capsys.readouterr().err
+
+
+def test_a_mission_without_goals_needs_no_domain(tmp_path, capsys):
+    _, scenario = write(tmp_path)
+    bare = tmp_path / "bare.yaml"
+    bare.write_text("mission: bare\nstates:\n  wait:\n    transitions: [{after: 1s, to: done}]\n"
+                    "  done: {final: succeeded}\n")
+    assert main(["mission", str(bare), "--scenario", str(scenario), "--quiet"]) == 0
+    assert "outcome: succeeded" in capsys.readouterr().out
 
 
 def test_a_problem_file_gives_its_own_links(tmp_path):

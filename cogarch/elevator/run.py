@@ -30,6 +30,7 @@ from cogarch.elevator.world import ChallengeConfig, SciRocWorld, build_world, lo
 from cogarch.errors import CogarchError, ConfigError
 from cogarch.evaluation.metrics import PersonTrack, Trajectory
 from cogarch.sim.adapter import SimulatedRobot, SimulatorComponent
+from cogarch.sim.identities import PersonIdentities
 from cogarch.sim.world import World
 
 #: Person nodes this close (m) to a simulated person count as having detected them.
@@ -73,6 +74,13 @@ class AddressingRobot(SimulatedRobot):
         self.world.say(text, to)
 
     def _person_behind(self, node: str) -> str | None:
+        # The person bound to the track (cogarch.sim.identities) is whom the robot means.
+        try:
+            name = self.graph.node(node).get("name")
+        except CogarchError:
+            name = None
+        if name in self.world.people_by_id:
+            return name
         try:
             x, y, _ = self.graph.pose2d(node)
         except CogarchError:
@@ -248,6 +256,9 @@ def build_runtime(config: ChallengeConfig, sworld: SciRocWorld, echo: TextIO | N
     runtime.add(machine)
     runtime.add(MissionRecorder(world, echo))
     runtime.activate("mission_recorder")
+    # One name per person: the transcript and the addressing use the simulated person's id.
+    runtime.add(PersonIdentities(world))
+    runtime.activate("person_identities")
     return runtime, world, machine
 
 
@@ -451,38 +462,12 @@ def write_outputs(result: ChallengeResult, config: ChallengeConfig,
 
 
 def draw_trajectory(world: World, path: Path, title: str) -> Path:
-    """One panel per floor the robot was on: map, people with mood zones, the robot's path."""
-    from cogarch.evaluation.plots import MapImage, PersonMark, _pyplot, draw_scene
+    """One panel per floor the robot was on: map, named waypoints, the robot's path, people's
+    trails and zones where each was when the robot came nearest
+    (:func:`cogarch.evaluation.plots.draw_world_run`)."""
+    from cogarch.evaluation.plots import draw_world_run
 
-    plt = _pyplot()
-    history = world.history
-    floors = sorted({s.robot[5] for s in history})
-    fig, axes = plt.subplots(1, len(floors), figsize=(6.5 * len(floors), 5.2), dpi=110,
-                             squeeze=False)
-    plan = world.floor_plan
-    image = MapImage(np.asarray(plan.occupied, dtype=bool), tuple(plan.bounds))
-    for ax, floor in zip(axes[0], floors):
-        marks = []
-        for i, person in enumerate(world.people):
-            xy = np.array([(s.people[i].x, s.people[i].y) for s in history
-                           if s.people[i].floor == floor])
-            if len(xy) == 0:
-                continue
-            moods = [s.people[i].mood for s in history if s.people[i].floor == floor]
-            marks.append(PersonMark(person.id, float(xy[-1, 0]), float(xy[-1, 1]), moods[-1],
-                                    xy if np.ptp(xy, axis=0).max() > 0.2 else None))
-        waypoints = [(x, y) for x, y, _ in world.waypoints.values()]
-        draw_scene(ax, image, marks, waypoints)
-        xy = np.array([(s.robot[0], s.robot[1]) if s.robot[5] == floor else (np.nan, np.nan)
-                       for s in history])
-        ax.plot(xy[:, 0], xy[:, 1], color="#1f77b4", lw=1.8, label="robot")
-        ax.set_title(f"floor {floor}", fontsize=10)
-        ax.legend(loc="upper right", fontsize=7)
-    fig.suptitle(title, fontsize=11)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return draw_world_run(world, path, title)
 
 
 def main_run(path: str, seed: int, out: str | None, faults: tuple[str, ...],

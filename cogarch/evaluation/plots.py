@@ -56,8 +56,10 @@ def _pyplot():  # type: ignore[no-untyped-def]
 
 
 def draw_scene(ax: Any, world_map: MapImage, people: Sequence[PersonMark],
-               waypoints: Sequence[tuple[float, float]]) -> None:
-    """Map, people with their mood-coloured personal zones, and numbered waypoints."""
+               waypoints: Sequence[tuple[float, float]],
+               waypoint_names: Sequence[str] | None = None) -> None:
+    """Map, people with their mood-coloured personal zones, and waypoints (numbered, or
+    labelled with ``waypoint_names``)."""
     from matplotlib.patches import Circle
 
     xmin, ymin, xmax, ymax = world_map.bounds
@@ -75,8 +77,9 @@ def draw_scene(ax: Any, world_map: MapImage, people: Sequence[PersonMark],
                     ha="center", va="bottom", xytext=(0, 9), textcoords="offset points")
     for k, (wx, wy) in enumerate(waypoints, start=1):
         ax.plot(wx, wy, marker="*", color="#ff7f0e", ms=12, mec="k", mew=0.5)
-        ax.annotate(str(k), (wx, wy), fontsize=9, fontweight="bold", xytext=(6, -12),
-                    textcoords="offset points")
+        label = waypoint_names[k - 1] if waypoint_names is not None else str(k)
+        ax.annotate(label, (wx, wy), fontsize=8 if waypoint_names is not None else 9,
+                    fontweight="bold", xytext=(6, -12), textcoords="offset points")
     ax.set_xlim(xmin, xmax)  # zones drawn past the walls must not grow the axes
     ax.set_ylim(ymin, ymax)
     ax.set_aspect("equal")
@@ -164,3 +167,118 @@ def animate_run(out: str | Path, world_map: MapImage, robot_xy: np.ndarray, time
     animation.save(out, writer=PillowWriter(fps=fps))
     plt.close(fig)
     return out
+
+
+# ------------------------------------------------------------------------------ one world run
+def nearest_approach(world: Any, floor: int | None = None) -> dict[str, dict[str, Any]]:
+    """Per person, where they were when the robot's centre came nearest to theirs (the
+    ``d_min`` of docs/metrics.md, centre to centre, over the samples both were on ``floor``
+    or on the same floor): ``{"t", "x", "y", "mood", "d"}``."""
+    history = world.history
+    out: dict[str, dict[str, Any]] = {}
+    for i, person in enumerate(world.people):
+        best: dict[str, Any] | None = None
+        for snap in history:
+            state = snap.people[i]
+            robot_floor = snap.robot[5] if len(snap.robot) > 5 else state.floor
+            if state.floor != robot_floor or (floor is not None and state.floor != floor):
+                continue
+            d = float(np.hypot(state.x - snap.robot[0], state.y - snap.robot[1]))
+            if best is None or d < best["d"]:
+                best = {"t": float(snap.t), "x": float(state.x), "y": float(state.y),
+                        "mood": state.mood, "d": d}
+        if best is not None:
+            out[person.id] = best
+    return out
+
+
+def world_marks(world: Any, floor: int | None = None) -> list[PersonMark]:
+    """Each person drawn where they were when the robot came nearest (with that moment's
+    mood), and their trail on ``floor`` (all floors when None)."""
+    nearest = nearest_approach(world, floor)
+    marks = []
+    for i, person in enumerate(world.people):
+        xy = np.array([(s.people[i].x, s.people[i].y) for s in world.history
+                       if floor is None or s.people[i].floor == floor]).reshape(-1, 2)
+        if len(xy) == 0:
+            continue
+        moved = len(xy) > 1 and float(np.ptp(xy, axis=0).max()) > 0.2
+        at = nearest.get(person.id)
+        if at is None:  # never on the robot's floor: where they were last
+            final = [s.people[i] for s in world.history][-1]
+            at = {"x": final.x, "y": final.y, "mood": final.mood}
+        marks.append(PersonMark(person.id, at["x"], at["y"], at["mood"],
+                                xy if moved else None))
+    return marks
+
+
+def draw_world_run(world: Any, out: str | Path, title: str) -> Path:
+    """The run of a simulated world as a picture: one panel per floor the robot was on, the
+    map, the waypoints by name, the robot's path, each person's faint trail and personal zone
+    where the person was when the robot came nearest, labelled with that distance (the
+    metrics' d_min, centre to centre)."""
+    plt = _pyplot()
+    history = world.history
+    floors = sorted({s.robot[5] for s in history}) if history else [0]
+    fig, axes = plt.subplots(1, len(floors), figsize=(6.5 * len(floors), 5.2), dpi=110,
+                             squeeze=False)
+    image = MapImage.of(world.floor_plan)
+    names = list(world.waypoints)
+    waypoints = [(x, y) for x, y, _ in world.waypoints.values()]
+    for ax, floor in zip(axes[0], floors):
+        marks = world_marks(world, floor)
+        draw_scene(ax, image, [], waypoints, names)
+        nearest = nearest_approach(world, floor)
+        for mark in marks:
+            _draw_person(ax, mark, nearest.get(mark.id))
+        xy = np.array([(s.robot[0], s.robot[1]) if s.robot[5] == floor else (np.nan, np.nan)
+                       for s in history]).reshape(-1, 2)
+        ax.plot(xy[:, 0], xy[:, 1], color="#1f77b4", lw=1.8, label="robot")
+        for mark in marks:
+            at = nearest.get(mark.id)
+            if at is not None:  # where the robot was at its nearest to this person
+                k = int(np.argmin([abs(s.t - at["t"]) for s in history]))
+                ax.plot([history[k].robot[0], at["x"]], [history[k].robot[1], at["y"]],
+                        color="#555555", lw=0.7, ls=":")
+        if len(floors) > 1:
+            ax.set_title(f"floor {floor}", fontsize=10)
+        ax.legend(loc="upper right", fontsize=7)
+    fig.suptitle(title + "\n(zones: where each person was when the robot came nearest)",
+                 fontsize=10)
+    fig.tight_layout()
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out)
+    plt.close(fig)
+    return out
+
+
+def _draw_person(ax: Any, person: PersonMark, nearest: dict[str, Any] | None) -> None:
+    from matplotlib.patches import Circle
+
+    colour = MOOD_COLOURS.get(person.mood, "#7f7f7f")
+    radius = PERSONAL_ZONE_RADIUS.get(person.mood, 0.9)
+    if person.path is not None and len(person.path) > 1:
+        ax.plot(person.path[:, 0], person.path[:, 1], color=colour, lw=0.8, alpha=0.3)
+    ax.add_patch(Circle((person.x, person.y), radius, facecolor=colour, alpha=0.18,
+                        edgecolor=colour, lw=1.0))
+    ax.add_patch(Circle((person.x, person.y), 0.22, color=colour))
+    text = f"{person.id}\n{person.mood}"
+    if nearest is not None:
+        text += f"\nd_min {nearest['d']:.2f} m at {nearest['t']:.0f} s"
+    ax.annotate(text, (person.x, person.y), fontsize=7, ha="center", va="bottom",
+                xytext=(0, 9), textcoords="offset points")
+
+
+def animate_world_run(world: Any, out: str | Path, fps: int = 10,
+                      speedup: float = 4.0) -> Path:
+    """A GIF of a simulated world's run on the robot's first floor (:func:`animate_run`)."""
+    history = world.history
+    times = np.array([s.t for s in history])
+    robot_xy = np.array([(s.robot[0], s.robot[1]) for s in history]).reshape(-1, 2)
+    marks = [PersonMark(p.id, p.x, p.y, p.mood) for p in world.people]
+    people_xy = [np.array([(s.people[i].x, s.people[i].y) for s in history]).reshape(-1, 2)
+                 for i in range(len(world.people))]
+    waypoints = [(x, y) for x, y, _ in world.waypoints.values()]
+    return animate_run(out, MapImage.of(world.floor_plan), robot_xy, times, marks, people_xy,
+                       waypoints, world.robot.radius, fps=fps, speedup=speedup)

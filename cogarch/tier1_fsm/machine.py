@@ -39,6 +39,10 @@ class Mission:
             a :class:`DomainSignature`; None skips those checks.
         action_parameters: per PDDL action, the options given to its action component
             (for example which parameter is the destination: ``{"move": {"destination": 2}}``).
+        action_options: per PDDL action, keyword arguments for its component's constructor
+            (``{"hand_over": {"timeout": ActionOption(40, location)}}``), checked against
+            the constructor when the component is created
+            (:func:`~cogarch.tier1_fsm.action_options.create_action_components`).
         source: the file the mission came from.
 
     Raises:
@@ -49,6 +53,7 @@ class Mission:
     def __init__(self, name: str, states: Sequence[State], *, initial: str | None = None,
                  activate: Sequence[str] = (), domain: Any | None = None,
                  action_parameters: dict[str, dict[str, Any]] | None = None,
+                 action_options: dict[str, dict[str, Any]] | None = None,
                  source: str | None = None, location: SourceLocation = SourceLocation()) -> None:
         self.name = name
         self.root = CompositeState(name, states, initial=initial, activate=activate,
@@ -57,6 +62,9 @@ class Mission:
             domain = signature_of(domain)  # a Tier 2 Domain (or a knowledge base's domain)
         self.domain = domain
         self.action_parameters = dict(action_parameters or {})
+        self.action_options = dict(action_options or {})
+        #: Navigation parameters the mission names (a NavigationConfig), or None.
+        self.navigation: Any = None
         self.source = source
         self._resolve_targets()
         self._check_outcomes()
@@ -151,7 +159,7 @@ class Mission:
                     self._check_condition(transition.when, domain, state.locations.get(
                         f"transitions[{i}].when", transition.location),
                         f"{state.path}.transitions[{i}].when")
-        for action in self.action_parameters:
+        for action in {**self.action_parameters, **self.action_options}:
             self._check_action(action, domain, SourceLocation(file=self.source),
                                f"actions.{action}", None)
 

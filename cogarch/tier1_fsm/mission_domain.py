@@ -24,6 +24,7 @@ class ActionSignature:
     preconditions: set[str] = field(default_factory=set)
     adds: set[str] = field(default_factory=set)
     deletes: set[str] = field(default_factory=set)
+    source: str = ""  # "file.pddl:line" where the action is declared
 
 
 @dataclass
@@ -129,7 +130,8 @@ def signature_of(domain: Any) -> DomainSignature:
     for name, function in domain.functions.items():
         signature.predicates.setdefault(name, function.arity)
     for name, action in domain.actions.items():
-        found = ActionSignature(name=name, parameters=list(action.variables))
+        found = ActionSignature(name=name, parameters=list(action.variables),
+                                source=str(getattr(action, "source", "") or ""))
         for exprs in action.conditions.values():
             for expr in exprs:
                 _names(expr, found.preconditions)

@@ -11,13 +11,15 @@ from typing import Any
 import yaml
 
 from cogarch.errors import ConfigError, closest
+from cogarch.tier1_fsm.action_options import ActionOption
 from cogarch.tier1_fsm.machine import Mission
 from cogarch.tier1_fsm.mission_domain import DomainSignature, load_domain
 from cogarch.tier1_fsm.states import (ActionState, CallbackState, CompositeState, FinalState,
                                       GoalState, ParallelState, State)
 from cogarch.tier1_fsm.transitions import SourceLocation, Transition, parse_duration
 
-MISSION_KEYS = ("mission", "description", "domain", "initial", "activate", "actions", "states")
+MISSION_KEYS = ("mission", "description", "domain", "initial", "activate", "actions",
+                "navigation", "states")
 COMMON_STATE_KEYS = ("description", "activate", "say", "on_entry", "on_exit", "transitions")
 KIND_KEYS = {
     "composite": ("states", "initial"),
@@ -28,7 +30,9 @@ KIND_KEYS = {
     "final": ("final",),
 }
 TRANSITION_KEYS = ("to", "on", "when", "after", "arc", "arc_from", "arc_to", "response")
-#: Options an action component accepts in the mission's ``actions:`` section and what they name.
+#: Keys of the mission's ``actions:`` section that say which PDDL parameter plays a role; any
+#: other key is an option of the action component's constructor (``timeout: 40``), checked
+#: against that constructor when the mission is wired (the component class is only known then).
 ACTION_PARAMETER_KEYS = ("robot", "origin", "destination", "person", "door")
 
 
@@ -156,16 +160,46 @@ def parse_mission(text: str, *, file: str | None = None, base_dir: Path | None =
             raise reader.error(f"initial state '{initial}' is not a top-level state"
                                f"{closest(initial, [s.name for s in states])}",
                                top["initial"][1], "initial")
-    actions = _actions(reader, top["actions"][1], domain) if "actions" in top else {}
-    return Mission(name, states, initial=initial, activate=activate, domain=domain,
-                   action_parameters=actions, source=file,
-                   location=reader.where(document, ""))
+    actions, options = _actions(reader, top["actions"][1], domain) if "actions" in top \
+        else ({}, {})
+    mission = Mission(name, states, initial=initial, activate=activate, domain=domain,
+                      action_parameters=actions, action_options=options, source=file,
+                      location=reader.where(document, ""))
+    if "navigation" in top:
+        mission.navigation = _navigation(reader, top["navigation"][1], base_dir)
+    return mission
+
+
+def _navigation(reader: _Reader, node: yaml.Node, base_dir: Path | None) -> Any:
+    """The ``navigation:`` entry: a Nav2-style parameter file (relative to the mission) or
+    the parameters inline; returned as a :class:`NavigationConfig` so errors name lines."""
+    from cogarch.tier4_skills.navigation import config as navigation_config
+
+    if isinstance(node, yaml.ScalarNode):
+        entry = reader.text(node, "navigation", "a navigation parameter file")
+        path = Path(entry)
+        if not path.is_absolute() and base_dir is not None:
+            path = base_dir / path
+        if not path.is_file():
+            raise reader.error(f"no navigation parameter file '{entry}' (looked for {path})",
+                               node, "navigation")
+        return navigation_config.load_config(path)
+    if not isinstance(node, yaml.MappingNode):
+        raise reader.error("expected a navigation parameter file or a mapping of Nav2 "
+                           "parameters", node, "navigation")
+    lines: dict[str, int] = {}
+    navigation_config._collect_lines(node, "", lines)
+    data = yaml.SafeLoader("").construct_document(node)
+    return navigation_config.NavigationConfig.from_dict(data, source=reader.file or "<mission>",
+                                                        lines=lines)
 
 
 def _actions(reader: _Reader, node: yaml.Node, domain: DomainSignature | None
-             ) -> dict[str, dict[str, Any]]:
-    """The ``actions:`` section: per PDDL action, which parameter is the destination, person..."""
+             ) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, ActionOption]]]:
+    """The ``actions:`` section: per PDDL action, which parameter is the destination, person...
+    (roles) and the options for its component's constructor, with where each was written."""
     found: dict[str, dict[str, Any]] = {}
+    options_found: dict[str, dict[str, ActionOption]] = {}
     for action, (key_node, value) in reader.mapping(node, "actions").items():
         key = f"actions.{action}"
         if domain is not None and action not in domain.actions:
@@ -173,8 +207,14 @@ def _actions(reader: _Reader, node: yaml.Node, domain: DomainSignature | None
                                f"the domain has: {', '.join(sorted(domain.actions))}",
                                key_node, key)
         options: dict[str, Any] = {}
-        for option, (_, option_node) in reader.mapping(value, key, ACTION_PARAMETER_KEYS).items():
+        constructor: dict[str, ActionOption] = {}
+        for option, (option_key_node, option_node) in reader.mapping(value, key).items():
             option_key = f"{key}.{option}"
+            if option not in ACTION_PARAMETER_KEYS:
+                constructor[option] = ActionOption(
+                    yaml.SafeLoader("").construct_document(option_node),
+                    reader.where(option_key_node, option_key))
+                continue
             index = reader.scalar(option_node, option_key)
             params = domain.actions[action].parameters if domain is not None else None
             if isinstance(index, str) and params is not None:
@@ -188,8 +228,11 @@ def _actions(reader: _Reader, node: yaml.Node, domain: DomainSignature | None
                 raise reader.error(f"expected a parameter index{count} or a parameter name "
                                    f"like '?to', got {index!r}", option_node, option_key)
             options[option] = index
-        found[action] = options
-    return found
+        if options or not constructor:
+            found[action] = options
+        if constructor:
+            options_found[action] = constructor
+    return found, options_found
 
 
 class _StateBuilder:

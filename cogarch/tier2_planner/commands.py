@@ -44,7 +44,8 @@ def register_execute(subparsers: argparse._SubParsersAction) -> None:
 
 def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("files", nargs="+", metavar="PDDL",
-                        help="DOMAIN.pddl [MORE_FRAGMENTS.pddl ...] PROBLEM.pddl")
+                        help="DOMAIN.pddl [MORE_FRAGMENTS.pddl ...] PROBLEM.pddl (a domain "
+                             "may be a shipped fragment's name: topological_navigation)")
     parser.add_argument("--engine", default="kairos",
                         help="unified-planning engine name (default kairos)")
     parser.add_argument("--timeout", type=float, default=None, metavar="S",
@@ -61,12 +62,24 @@ def _load(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     if len(args.files) < 2:
         raise ConfigError("expected DOMAIN.pddl [MORE_FRAGMENTS.pddl ...] PROBLEM.pddl: the last "
                           "file is the problem", key="files")
-    domain = load_domain(args.files[:-1])
+    domain = load_domain([_fragment(f) for f in args.files[:-1]])
     kb = KnowledgeBase(domain)
     kb.load_problem(args.files[-1])
     if not kb.goals:
         raise ConfigError("the problem has no (:goal ...)", file=args.files[-1])
     return domain, kb, Planner(args.engine, timeout=args.timeout)
+
+
+def _fragment(entry: str):  # type: ignore[no-untyped-def]
+    """A PDDL file, or the name of a shipped fragment (``topological_navigation``) as a
+    mission's ``domain:`` names it."""
+    from pathlib import Path
+
+    from cogarch.tier2_planner.fragments import builtin_domain_path
+
+    if Path(entry).exists() or "/" in entry or entry.endswith(".pddl"):
+        return entry
+    return builtin_domain_path(entry)
 
 
 def _plan(args: argparse.Namespace) -> int:

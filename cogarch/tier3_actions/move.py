@@ -92,3 +92,16 @@ class MoveAction(ActionComponent):
         navigation = self.runtime.components.get(self.navigation_skill)
         if navigation is not None and navigation.active and navigation.status.name == "ACTIVE":
             navigation.cancel()
+
+
+class CrossAction(MoveAction):
+    """``cross(?r ?from ?to ?d ?ro_from ?ro_to)``: drive through an open door into the next room.
+
+    The planner only plans it with the door open (``door_opened``), so crossing is driving
+    to ``?to`` through the doorway, which the navigation skill's map has free; a door that
+    closed meanwhile blocks the path, and the navigation failure aborts the action so the
+    executive replans (``open_door`` first).
+    """
+
+    name = "cross"
+    pddl_action = "cross"

@@ -21,10 +21,14 @@ class TranscriptLine:
     listener: str | None
     kind: str  # "say", "ask" or "response"
     text: str
+    speaker_label: str | None = None  # the name bound to a tracked person, with the track
+    listener_label: str | None = None
 
     def line(self) -> str:
-        to = f" -> {self.listener}" if self.listener else ""
-        return f"[{self.time:8.2f}s] {self.speaker}{to} ({self.kind}): {self.text}"
+        listener = self.listener_label or self.listener
+        to = f" -> {listener}" if listener else ""
+        return (f"[{self.time:8.2f}s] {self.speaker_label or self.speaker}{to} "
+                f"({self.kind}): {self.text}")
 
 
 @dataclass(frozen=True)
@@ -128,7 +132,8 @@ class DialogueSkill(Component):
             raise ValueError(f"cannot speak to '{to}': no such node in the graph")
         robot.say(text, self._adapter_name(to))
         self._put_arc(self.robot_node, to or self.robot_node, kind, text)
-        self.transcript.append(TranscriptLine(self.now, self.robot_node, to, kind, text))
+        self.transcript.append(TranscriptLine(self.now, self.robot_node, to, kind, text,
+                                              listener_label=self.label(to)))
 
     # ------------------------------------------------------------------------ listening
     def step(self) -> None:
@@ -140,7 +145,8 @@ class DialogueSkill(Component):
             heard = Heard(self.now, speaker, utterance.text, utterance.speaker)
             self.heard.append(heard)
             self.transcript.append(TranscriptLine(self.now, speaker, self.robot_node,
-                                                  "response", utterance.text))
+                                                  "response", utterance.text,
+                                                  speaker_label=self.label(speaker)))
             self._put_arc(speaker, self.robot_node, "response", utterance.text)
             for question in self.questions:
                 if not question.answered and question.to in (None, speaker):
@@ -179,6 +185,11 @@ class DialogueSkill(Component):
         return True
 
     def _attribute(self, speaker: str) -> str:
+        # A track bound to the speaker's name (cogarch.sim.identities) is who spoke, even
+        # when another track happens to carry the speaker's name as its id.
+        named = self._track_named(speaker)
+        if named is not None:
+            return named
         if self.graph.has_node(speaker):
             return speaker
         known = self._speaker_nodes.get(speaker)
@@ -190,6 +201,20 @@ class DialogueSkill(Component):
             return nearest
         self.graph.add_node(speaker, "speaker")
         return speaker
+
+    def _track_named(self, name: str) -> str | None:
+        for person in self.graph.nodes("person"):
+            if self.graph.node(person).get("name") == name:
+                return person
+        return None
+
+    def label(self, node: str | None) -> str | None:
+        """How the transcript names a node: a tracked person by the name bound to the track
+        (``alice [track person_1]``), anything else by its id."""
+        if node is None or not self.graph.has_node(node):
+            return node
+        name = self.graph.node(node).get("name")
+        return f"{name} [track {node}]" if name and name != node else node
 
     def _nearest_person(self) -> str | None:
         base = getattr(self.runtime.robot, "base_frame", "base_link")
