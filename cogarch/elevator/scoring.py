@@ -170,6 +170,8 @@ class Score:
     skills: dict[str, float]
     penalties: list[Penalty]
     metrics: dict[str, Any]
+    #: Why a skill is below 1.0, naming the people (skill -> text; absent when 1.0).
+    skill_notes: dict[str, str] = field(default_factory=dict)
 
     @property
     def success(self) -> bool:
@@ -184,6 +186,7 @@ class Score:
             "max_score": self.max_points,
             "achievements": dict(self.achievements),
             "skills": {k: round(v, 4) for k, v in self.skills.items()},
+            "skill_notes": dict(self.skill_notes),
             "penalties": [{"kind": p.kind, "count": p.count, "points": p.points,
                            "detail": p.detail} for p in self.penalties],
             "metrics": self.metrics,
@@ -193,7 +196,9 @@ class Score:
         """A plain-text score table for the terminal."""
         rows = [("achievement", ACHIEVEMENTS[k], "yes" if v else "no") for k, v in
                 self.achievements.items()]
-        rows += [("skill", SKILLS[k], f"{v:.2f}") for k, v in self.skills.items()]
+        rows += [("skill", SKILLS[k], f"{v:.2f}" + (f"  ({self.skill_notes[k]})"
+                                                    if k in self.skill_notes else ""))
+                 for k, v in self.skills.items()]
         rows += [("penalty", f"{p.kind} x{p.count}", f"-{p.points:g}") for p in self.penalties]
         width = max(len(r[1]) for r in rows)
         lines = [f"{'':12} {'':{width}}  result", "-" * (width + 22)]
@@ -305,6 +310,10 @@ def score_run(record: MissionRecord, rules: ScoringRules = ScoringRules()) -> Sc
         moods_inside = sorted({m for m, k in zip(person.mood, inside) if k})
         proxemics[person.id] = {"intrusions": _episodes(inside, t), "d_min": float(d.min()),
                                 "moods": moods_inside or sorted(set(person.mood))}
+        if np.any(inside):  # the deepest intrusion: how far into which zone
+            k = int(np.argmin(np.where(inside, d, np.inf)))
+            proxemics[person.id]["deepest"] = {"d": float(d[k]), "radius": float(radius[k]),
+                                               "time": float(t[k])}
     met = len(proxemics)
     intruded = sum(1 for p in proxemics.values() if p["intrusions"] > 0)
     observable = set(record.observable_people)
@@ -315,6 +324,8 @@ def score_run(record: MissionRecord, rules: ScoringRules = ScoringRules()) -> Sc
         "spoken_dialogue": sum(bool(record.dialogue_acts.get(a)) for a in DIALOGUE_ACTS)
         / len(DIALOGUE_ACTS),
     }
+
+    notes = _skill_notes(skills, proxemics, observable, detected, record.dialogue_acts)
 
     # Penalties.
     n_collisions = collisions(robot, same_floor_people, record.robot_radius) if len(t) else 0
@@ -350,6 +361,11 @@ def score_run(record: MissionRecord, rules: ScoringRules = ScoringRules()) -> Sc
         "psi": personal_space_intrusion(robot, hall_people),
         "d_min": {p.id: _finite(min_centre_distance(robot, p)) for p in same_floor_people},
         "proxemics": proxemics,
+        # The two minimum distances answer two questions, so they differ on purpose.
+        "d_min_definition": "d_min: centre to centre, whenever the person is on the robot's "
+                            "floor (cab included), as cogarch sim's metrics; proxemics[*].d_min: "
+                            "the same distance only while the robot is in the hall, where "
+                            "proxemics is judged (not in the cab or its doorway)",
         "people_met": met,
         "people_intruded": intruded,
         "people_observable": sorted(observable),
@@ -358,7 +374,25 @@ def score_run(record: MissionRecord, rules: ScoringRules = ScoringRules()) -> Sc
         "exit_floors": exit_floors,
     }
     return Score("failure" if reason else "success", reason, points, max_points,
-                 achievements, skills, penalties, metrics)
+                 achievements, skills, penalties, metrics, notes)
+
+
+def _skill_notes(skills: dict[str, float], proxemics: dict[str, dict[str, Any]],
+                 observable: set[str], detected: set[str],
+                 acts: dict[str, bool]) -> dict[str, str]:
+    """Who set each skill below 1.0: "entered person_2's 0.9 m zone at 0.69 m"."""
+    notes: dict[str, str] = {}
+    if skills["navigation_proxemics"] < 1.0:
+        parts = [f"entered {pid}'s {p['deepest']['radius']:g} m zone at "
+                 f"{p['deepest']['d']:.2f} m (t {p['deepest']['time']:.0f} s)"
+                 for pid, p in sorted(proxemics.items()) if p["intrusions"] and "deepest" in p]
+        notes["navigation_proxemics"] = "; ".join(parts)
+    if skills["people_detection"] < 1.0:
+        notes["people_detection"] = "never tracked: " + ", ".join(sorted(observable - detected))
+    if skills["spoken_dialogue"] < 1.0:
+        notes["spoken_dialogue"] = "not done: " + ", ".join(
+            a for a in DIALOGUE_ACTS if not acts.get(a))
+    return notes
 
 
 def _finite(value: float) -> float | None:

@@ -57,6 +57,10 @@ class Conversation:
             behaviour = person.dialogue
             # One draw per listener keeps the random stream independent of who answers.
             draw = float(world.rng_dialogue.random())
+            custom = behaviour.custom_intent(text) if behaviour.willing_to_interact else None
+            if custom is not None:
+                self._schedule(person, custom.say, self._then(person, custom.then, custom.name))
+                continue
             if not behaviour.willing_to_interact or intent is None or intent not in behaviour.intents:
                 continue
             if intent in _ONE_ANSWER and answered_one:
@@ -103,6 +107,16 @@ class Conversation:
         if spot is None:
             return behaviour.reply("refuse"), None
         return behaviour.reply("make_way"), lambda: world.move_person_to(person.id, spot)
+
+    def _then(self, person: SimPerson, then: str, intent: str) -> Callable[[], None] | None:
+        """What a person does after answering one of the scenario's own intents."""
+        world = self.world
+        if then == "take_item":
+            return lambda: world.handovers.append((world.time, person.id, intent))
+        if then == "make_way":
+            spot = world.step_aside_spot(person)
+            return None if spot is None else (lambda: world.move_person_to(person.id, spot))
+        return None
 
     def _press(self, person: SimPerson, floor: int | None, complies: bool,
                reply: str) -> tuple[str, Callable[[], None] | None]:

@@ -63,6 +63,36 @@ def _floor_in(text: str) -> int | None:
     return int(match.group(1)) if match else None
 
 
+#: What a person may do after answering a scenario's own intent (``then:``): take what the
+#: robot hands over (recorded in ``World.handovers``), step out of the robot's way, or nothing.
+THEN_ACTIONS = ("take_item", "make_way", "none")
+
+
+@dataclass(frozen=True)
+class CustomIntent:
+    """An intent a scenario adds to one person (``understands:``): what they hear, what they
+    answer and what they do then.
+
+    Attributes:
+        name: the intent's name (``take_cup``).
+        hears: a regular expression searched in the robot's words (lower-cased); by default
+            every word of the name must occur (``take`` and ``cup``).
+        say: the answer.
+        then: one of :data:`THEN_ACTIONS`.
+    """
+
+    name: str
+    say: str
+    then: str = "none"
+    hears: str = ""
+
+    def matches(self, text: str) -> bool:
+        lowered = text.lower()
+        if self.hears:
+            return re.search(self.hears, lowered) is not None
+        return all(re.search(rf"\b{re.escape(w)}", lowered) for w in self.name.split("_") if w)
+
+
 @dataclass(frozen=True)
 class DialogueBehaviour:
     """How one simulated person talks with the robot.
@@ -75,8 +105,10 @@ class DialogueBehaviour:
         compliance: probability of doing what is asked (press a button, make way); None uses
             COMPLIANCE_BY_MOOD for the person's mood.
         response_delay: seconds between hearing the robot and answering.
-        intents: the intents this person answers; others are ignored.
+        intents: the built-in intents this person answers; others are ignored.
         replies: texts overriding DEFAULT_REPLIES, by the same keys.
+        understands: the scenario's own intents for this person, matched before the
+            built-in ones (so "please take the cup" is a ``take_cup``, never a greeting).
     """
 
     willing_to_interact: bool = True
@@ -86,6 +118,11 @@ class DialogueBehaviour:
     response_delay: float = 1.0
     intents: tuple[str, ...] = INTENTS
     replies: dict[str, str] = field(default_factory=dict)
+    understands: tuple[CustomIntent, ...] = ()
+
+    def custom_intent(self, text: str) -> CustomIntent | None:
+        """The first of the person's own intents that the robot's words match."""
+        return next((i for i in self.understands if i.matches(text)), None)
 
     def compliance_for(self, mood: str) -> float:
         return self.compliance if self.compliance is not None else COMPLIANCE_BY_MOOD[mood]

@@ -7,7 +7,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from cogarch.errors import ConfigError
-from cogarch.sim.dialogue_behaviour import DEFAULT_REPLIES, INTENTS, DialogueBehaviour
+from cogarch.sim.dialogue_behaviour import (DEFAULT_REPLIES, INTENTS, THEN_ACTIONS, CustomIntent,
+                                            DialogueBehaviour)
 from cogarch.sim.floor_plan import Box, Wall
 from cogarch.sim.laser import LaserSpec
 from cogarch.sim.people import BEHAVIOURS, SocialForceParams
@@ -398,7 +399,29 @@ def _read_sensor(node: Located | None) -> PeopleSensorSpec:
 
 
 _PERSON_KEYS_DIALOGUE = ("willing_to_interact", "attention_caller", "attention_distance",
-                         "compliance", "response_delay", "intents", "replies")
+                         "compliance", "response_delay", "intents", "replies", "understands")
+
+
+def _read_understands(node: Located) -> tuple[CustomIntent, ...]:
+    """``understands: {take_cup: {say: "Thank you!", then: take_item, hears: "cup"}}``."""
+    import re
+
+    found = []
+    for name, value in node.section():
+        if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", name):
+            raise value.error(f"an intent name is a word such as take_cup, got {name!r}")
+        sec = value.section()
+        say = sec.value("say", Located.text)
+        then = sec.value("then", lambda n: n.choice(THEN_ACTIONS), "none")
+        hears = sec.value("hears", Located.text, "")
+        if hears:
+            try:
+                re.compile(hears)
+            except re.error as exc:
+                raise sec.get("hears").error(f"not a regular expression: {exc}") from None
+        sec.finish()
+        found.append(CustomIntent(name, say, then, hears.lower()))
+    return tuple(found)
 
 
 def _read_dialogue(sec: Section) -> DialogueBehaviour:
@@ -420,7 +443,8 @@ def _read_dialogue(sec: Section) -> DialogueBehaviour:
         attention_distance=sec.value("attention_distance", _positive, d.attention_distance),
         compliance=sec.value("compliance", lambda n: n.number(minimum=0, maximum=1), None),
         response_delay=sec.value("response_delay", _non_negative, d.response_delay),
-        intents=intents, replies=replies)
+        intents=intents, replies=replies,
+        understands=sec.value("understands", _read_understands, ()))
 
 
 def _read_person(sec: Section, waypoints: dict[str, Pose], *, group: str | None = None,

@@ -104,6 +104,9 @@ class World:
         self.people_sensor = PeopleSensor(scenario.people_sensor, np.random.default_rng(sensor))
         self.social_force = SocialForceModel(scenario.social_force)
         self.conversation = Conversation(self)
+        #: (time, person, intent) each time a person took what the robot handed over
+        #: (a scenario intent with ``then: take_item``).
+        self.handovers: list[tuple[float, str, str]] = []
         self.collisions = 0
         self.record_history = record_history
         self.history: list[WorldSnapshot] = []

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, TextIO
@@ -109,9 +110,22 @@ def _transition_lines(state: State) -> list[str]:
     return [f"{t.describe()} -> {t.target}" for t in state.transitions]
 
 
-def render_tree(mission: Mission) -> str:
-    """The state tree with what each state does, activates, may trigger and where it goes."""
+def render_tree(mission: Mission, performs: Callable[[str], bool] | None = None) -> str:
+    """The state tree with what each state does, activates, may trigger and where it goes.
+
+    Args:
+        performs: is there a component of this name? (the component registry by default):
+            actions a state may trigger that nothing performs are listed as missing.
+    """
+    from cogarch.tier1_fsm.load_checks import triggered_actions
     from cogarch.tier1_fsm.states import GoalState
+
+    if performs is None:
+        from cogarch.runtime import COMPONENTS
+
+        def performs(name: str) -> bool:
+            return name in COMPONENTS
+    triggered = triggered_actions(mission)
 
     lines = [f"mission {mission.name}" + (f"  ({mission.source})" if mission.source else "")]
     if mission.root.activate:
@@ -135,6 +149,12 @@ def render_tree(mission: Mission) -> str:
             details.append(f"may trigger actions: {', '.join(direct)}")
         if others:
             details.append(f"  plans may also need: {', '.join(others)}")
+        missing = [a for a in triggered.get(state.path, []) if not performs(a)]
+        if missing:
+            declared = mission.domain.actions if mission.domain is not None else {}
+            details.append("MISSING (no component performs it): " + ", ".join(
+                a + (f" (declared at {declared[a].source})"
+                     if a in declared and declared[a].source else "") for a in missing))
         details.extend(_transition_lines(state))
         pipe = "│   " if state.children else "    "
         for detail in details:
