@@ -227,3 +227,28 @@ def test_third_party_component_found_through_entry_point(tmp_path, monkeypatch) 
     assert runtime.activate("beacon").rate_hz == 1.0
     with pytest.raises(WiringError, match="entry point of beacon-skill"):
         registry.register("beacon", Recorder)
+
+
+def test_a_component_logs_with_its_name_and_the_clock_time(caplog) -> None:
+    class Greeter(Component):
+        rate_hz = 2.0
+
+        def step(self) -> None:
+            self.log.info("hello number %d", len(seen) + 1)
+            if self.now >= 0.5:
+                self.log.warning("done")
+
+    seen: list = []
+    runtime = make_runtime(Greeter("greeter"))
+    runtime.subscribe_log(seen.append)
+    runtime.activate("greeter")
+    with caplog.at_level("INFO", logger="cogarch"):
+        runtime.run(duration=0.9)
+    assert [(line.time, line.level, line.component, line.message) for line in seen] == [
+        (0.0, "info", "greeter", "hello number 1"), (0.5, "info", "greeter", "hello number 2"),
+        (0.5, "warning", "greeter", "done")]
+    assert runtime.log_lines == seen
+    assert seen[2].line() == "[    0.50s] warning greeter: done"
+    assert ("cogarch.greeter", 30, "[0.50 s] done") in caplog.record_tuples
+    # A component of its own with a `log` attribute keeps it (the recorder's list).
+    assert Recorder("r").log == []

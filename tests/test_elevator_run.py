@@ -57,6 +57,15 @@ def test_full_run_reaches_the_goal(tmp_path):
     transcript = (tmp_path / "transcript.txt").read_text()
     assert "I am going to floor 2." in transcript and "which floor is this?" in transcript
     assert "Please, let me exit." in transcript
+    # One name per person: whom the robot asks is who answers (the simulated person's id,
+    # with the track it was bound to), never a track id for one and a person id for the other.
+    lines = transcript.splitlines()
+    pairs = [(ask.split("tiago -> ", 1)[1].split(" (ask)")[0], answer.split("] ", 1)[1])
+             for ask, answer in zip(lines, lines[1:])
+             if "tiago -> " in ask and "(ask)" in ask and "(response)" in answer]
+    assert pairs, transcript
+    for asked, answer in pairs:
+        assert answer.startswith(f"{asked} -> tiago (response)"), (asked, answer)
 
 
 @pytest.mark.slow

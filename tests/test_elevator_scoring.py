@@ -116,6 +116,10 @@ def test_intrusion_counts_per_person_by_mood():
     assert score.metrics["d_min"]["negative_one"] == pytest.approx(1.2, abs=0.05)
     assert score.metrics["psi"] > 0
     assert score.outcome == "success"  # intrusions cost skill points, not the mission
+    note = score.skill_notes["navigation_proxemics"]
+    assert note.startswith("entered negative_one's 1.6 m zone at 1.2") and "positive_one" not in note
+    assert "(entered negative_one's 1.6 m zone" in score.table()
+    assert "people_detection" not in score.skill_notes
 
 
 def test_people_on_other_floors_do_not_count():

@@ -165,3 +165,33 @@ def test_the_person_who_answers_turns_to_the_robot_so_the_face_shows() -> None:
     assert w.heard()
     (obs,) = [o for o in w.observe_people()]
     assert obs.mood == "positive"
+
+
+def test_a_scenario_intent_is_answered_before_the_built_in_ones() -> None:
+    w = world("  - id: ann\n    position: [1.0, 1.0]\n    understands:\n"
+              "      take_cup: {say: 'Thank you!', then: take_item}\n"
+              "      leave: {say: 'Bye then', hears: 'go away'}\n")
+    w.say("Hello Ann, please take the cup")  # a greeting too, but the cup comes first
+    run(w, 1.1)
+    assert [u.text for u in w.heard()] == ["Thank you!"]
+    assert [(who, what) for _, who, what in w.handovers] == [("ann", "take_cup")]
+    w.say("Please go away")
+    run(w, 1.1)
+    assert [u.text for u in w.heard()] == ["Bye then"] and len(w.handovers) == 1
+    w.say("Hello")                           # the built-in intents still answer
+    run(w, 1.1)
+    assert [u.text for u in w.heard()] == ["Hello robot!"]
+
+
+@pytest.mark.parametrize("intent, message", [
+    ("take_cup: {say: 'Thanks', then: take_it}", "then: expected one of take_item, make_way, "
+                                                 "none, got 'take_it' (did you mean 'take_item'?)"),
+    ("take_cup: {then: take_item}", "missing required key 'say'"),
+    ("take_cup: {say: 'Thanks', hear: cup}", "unknown key 'hear'"),
+])
+def test_bad_scenario_intents_are_errors(intent: str, message: str) -> None:
+    from cogarch.errors import ConfigError
+
+    with pytest.raises(ConfigError) as raised:
+        world(f"  - id: ann\n    position: [1.0, 1.0]\n    understands:\n      {intent}\n")
+    assert message in str(raised.value)
