@@ -50,7 +50,7 @@ def run_cli(capsys, *args: str) -> tuple[int, str, str]:
 def delivery(hand_over, tmp_path_factory):
     out = tmp_path_factory.mktemp("coffee_run")
     run = run_mission_on_scenario(COFFEE / "mission.yaml", COFFEE / "flat.yaml", seed=0,
-                                  problem=COFFEE / "problem.pddl", out=out)
+                                  problem=COFFEE / "problem.pddl", out=out, gif=True)
     return run, out
 
 
@@ -101,6 +101,7 @@ def test_one_name_per_person_in_transcript_summary_and_trace(delivery):
     assert "(hand_over tiago sofa alice)" in (out / "trace.json").read_text()
     assert run.runtime.graph.node("alice")["track"] in tracks  # the PDDL symbol -> the track
     assert (out / "trajectory.png").stat().st_size > 10_000
+    assert (out / "run.gif").read_bytes()[:6] == b"GIF89a"
 
 
 def test_an_unknown_object_in_a_goal_stops_the_load(coffee, capsys):

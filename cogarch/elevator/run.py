@@ -250,8 +250,9 @@ def build_runtime(config: ChallengeConfig, sworld: SciRocWorld, echo: TextIO | N
     runtime.add(ProxemicMoveAction(parameters=roles.get("proxemic_move")))
     for cls in ELEVATOR_ACTIONS.values():
         runtime.add(cls())
-    from cogarch.tier1_fsm.load_checks import check_implementations
+    from cogarch.tier1_fsm.load_checks import check_goal_objects, check_implementations
 
+    check_goal_objects(mission, [*kb.instances(), *domain.constants])
     check_implementations(mission, lambda name: name in runtime.components
                           or name in runtime.registry)
     executive = Executive(kb, domain, max_replans=8)

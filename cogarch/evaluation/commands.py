@@ -294,14 +294,14 @@ def _run_sim(args: argparse.Namespace) -> int:
     files[0].write_text(json.dumps(summary, indent=1))
     world = World.from_scenario(scenario, record_history=False)
     world_map = plots.MapImage.of(world.floor_plan)
-    marks = [plots.PersonMark(p.id, p.pose[0], p.pose[1], p.mood,
-                              outcome.people[p.id][:, 1:3] if p.behaviour == "walk" else None)
-             for p in scenario.people]
+    marks = [_nearest_mark(p, outcome) for p in scenario.people]
     waypoints = [(g.pose[0], g.pose[1]) for g in scenario.goals]
     files.append(plots.plot_paths(out / "path.png", world_map, marks, waypoints,
                                   {method[0]: outcome.robot[:, 1:3]},
-                                  f"{scenario.name}: {method[0]}, seed {args.seed}",
-                                  start=tuple(outcome.robot[0, 1:3])))
+                                  f"{scenario.name}: {method[0]}, seed {args.seed} (zones "
+                                  "where each person was when the robot came nearest)",
+                                  start=tuple(outcome.robot[0, 1:3]),
+                                  waypoint_names=[g.name for g in scenario.goals]))
     if args.gif:
         t = outcome.robot[:, 0]
         people_xy = [np.column_stack([np.interp(t, rows[:, 0], rows[:, 1]),
@@ -314,6 +314,25 @@ def _run_sim(args: argparse.Namespace) -> int:
     for path in files:
         print(f"wrote {path}")
     return 0 if outcome.reached else 1
+
+
+def _nearest_mark(person: Any, outcome: Any) -> Any:
+    """A person drawn where they were when the robot came nearest (the metrics' d_min moment),
+    with their trail when they walked."""
+    import numpy as np
+
+    from cogarch.evaluation import plots
+
+    rows = outcome.people.get(person.id)
+    if rows is None or len(rows) == 0 or len(outcome.robot) == 0:
+        return plots.PersonMark(person.id, person.pose[0], person.pose[1], person.mood)
+    t = outcome.robot[:, 0]
+    px, py = np.interp(t, rows[:, 0], rows[:, 1]), np.interp(t, rows[:, 0], rows[:, 2])
+    k = int(np.argmin(np.hypot(outcome.robot[:, 1] - px, outcome.robot[:, 2] - py)))
+    j = min(int(np.searchsorted(rows[:, 0], t[k])), len(rows) - 1)
+    moods = outcome.moods.get(person.id) or [person.mood]
+    return plots.PersonMark(person.id, float(px[k]), float(py[k]), moods[min(j, len(moods) - 1)],
+                            rows[:, 1:3] if person.behaviour == "walk" else None)
 
 
 def _metric_lines(metrics: dict[str, Any]) -> list[str]:

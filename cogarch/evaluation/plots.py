@@ -90,19 +90,21 @@ def draw_scene(ax: Any, world_map: MapImage, people: Sequence[PersonMark],
 def plot_paths(out: str | Path, world_map: MapImage, people: Sequence[PersonMark],
                waypoints: Sequence[tuple[float, float]], paths: Mapping[str, np.ndarray],
                title: str, start: tuple[float, float] | None = None,
-               view: tuple[float, float, float, float] | None = None) -> Path:
+               view: tuple[float, float, float, float] | None = None,
+               waypoint_names: Sequence[str] | None = None) -> Path:
     """One path per method over the scene, saved as a PNG (the paper's Figures 9 and 10).
 
     Args:
         paths: method name -> (N, 2) robot positions.
         view: (xmin, ymin, xmax, ymax) to zoom on; the whole map by default.
+        waypoint_names: label the waypoints by name instead of their number.
     """
     plt = _pyplot()
     xmin, ymin, xmax, ymax = view or world_map.bounds
     # Follow the map's shape so a corridor is not drawn as a strip in a square of white.
     height = min(max(7.0 * (ymax - ymin) / max(xmax - xmin, 1e-9) + 1.2, 3.0), 9.0)
     fig, ax = plt.subplots(figsize=(7, height), dpi=120)
-    draw_scene(ax, world_map, people, waypoints)
+    draw_scene(ax, world_map, people, waypoints, waypoint_names)
     for method, xy in paths.items():
         style = METHOD_STYLES.get(method, {"label": method})
         ax.plot(xy[:, 0], xy[:, 1], lw=1.8, **style)
