@@ -261,6 +261,8 @@ def build_runtime(config: ChallengeConfig, sworld: SciRocWorld, echo: TextIO | N
     runtime.add(machine)
     runtime.add(MissionRecorder(world, echo))
     runtime.activate("mission_recorder")
+    if echo is not None:  # components' self.log lines, with their name and the sim time
+        runtime.subscribe_log(lambda line: print(line.line(), file=echo, flush=True))
     # One name per person: the transcript and the addressing use the simulated person's id.
     runtime.add(PersonIdentities(world))
     runtime.activate("person_identities")
