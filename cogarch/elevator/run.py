@@ -434,6 +434,7 @@ def _report(runtime: Any, world: World, machine: Any, config: ChallengeConfig,
         "sim_time_s": round(float(world.time), 3),
         "wall_time_s": round(wall, 3),
         "collisions_counted_by_simulator": world.collisions,
+        "log": [line.line() for line in runtime.log_lines],  # the components' self.log lines
     })
     return report
 
