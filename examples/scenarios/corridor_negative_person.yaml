@@ -1,5 +1,6 @@
 # A trap for a wall-like personal zone (issue 13): a negative person (personal zone 1.6 m)
-# stands beside the wall of a 2.4 m wide corridor, so no way past keeps 1.6 m from them. The
+# stands beside the wall of a 2.4 m wide corridor, so no way past keeps 1.6 m from them (the
+# robot's centre can get at most 1.38 m away). The
 # robot takes the cheapest crossing (as far from them as the corridor allows, at the slowest
 # safe speed) and reports the intrusion; it never fails for a zone alone.
 #   cogarch sim examples/scenarios/corridor_negative_person.yaml --method mood --time-limit 60
@@ -18,7 +19,7 @@ waypoints:
   end: [11.0, 1.2, 0.0]
 people:
   - id: by_the_wall
-    position: [6.0, 0.45, 3.1416]  # 0.45 m from the wall, facing the robot
+    position: [6.0, 0.7, 3.1416]   # 0.65 m from the wall, facing the robot: at most 1.38 m
     mood: negative
 goals: [end]
 simulation:
