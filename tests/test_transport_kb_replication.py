@@ -93,3 +93,22 @@ def test_knowledge_replication_component_mirrors_inside_a_runtime(
     assert state(mirror_kb) == state(owner_kb)
     with pytest.raises(ValueError, match="exactly one"):
         KnowledgeReplication(InProcessBus("x", network), owner_kb)
+
+
+def test_malformed_knowledge_changes_are_dropped_before_the_knowledge_base(
+        network: InProcessNetwork) -> None:
+    import json
+
+    owner, mirror = new_kb(), new_kb(problem=False)
+    publisher = KnowledgePublisher(InProcessBus("executive", network), owner, "robot")
+    replica = KnowledgeReplica(InProcessBus("monitor", network), mirror, "robot")
+    assert replica.wait_synced(1.0)
+    attacker = InProcessBus("attacker", network)
+    head = {"w": publisher.feed.run, "s": publisher.seq + 1}
+    for change in ({"k": "fact", "p": "robot_at", "a": "tiago hall"},      # not a list
+                   {"k": "fn", "n": "battery", "a": ["tiago"], "v": float("inf")},
+                   {"k": "goals", "g": [3]}, {"k": "drop_table"}):
+        attacker.publish("cogarch/feed/kb/robot/delta", json.dumps(dict(head, c=change)).encode())
+    replica.poll()
+    assert sum(replica.feed.dropped.values()) == 4 and replica.synced
+    assert state(mirror) == state(owner) and not replica.errors
