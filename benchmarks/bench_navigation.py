@@ -1,4 +1,8 @@
-"""Navigation: social layer update, global plans (small_house, a 1000 x 1700 floor) and a DWA step.
+"""Navigation: social layer update, global plans (a house map, a 1000 x 1700 floor) and a DWA step.
+
+The house is small_house from the reference corpus ../shared/data where it is present (as for
+developers and CI), else the project's own tests/data/maps/house.yaml (a fresh clone); the row
+names the map it measured.
 
 Global plans are timed in CPU time (the machine is shared; wall time is in the reference).
 References are measured in the same run: Lu & Smart's layer for the social layer, scikit-image's
@@ -31,8 +35,6 @@ from cogarch.tier4_skills.navigation.proxemic_layer import ProxemicLayer
 from cogarch.tier4_skills.navigation.social_layer import SocialLayer
 from cogarch.tier4_skills.navigation.static_layer import StaticLayer
 
-#: The shared reference maps, in ../shared beside the checkout (as tests/conftest.py).
-MAPS = Path(__file__).resolve().parents[2] / "shared" / "data" / "maps"
 MOODS = ("positive", "neutral", "negative")
 
 
@@ -194,9 +196,16 @@ def _plan_rows(name: str, costmap: Costmap2D, target_ms: float, pairs: int, repe
     return rows
 
 
+def house_map() -> OccupancyMap:
+    """small_house from ../shared/data beside the checkout, else the project's own house."""
+    repo = Path(__file__).resolve().parents[1]
+    shared = repo.parent / "shared" / "data" / "maps" / "small_house.yaml"
+    return load_map(shared if shared.is_file() else repo / "tests" / "data" / "maps" / "house.yaml")
+
+
 def _local_planner_row(quick: bool) -> dict:
     config = default_config()
-    m = load_map(MAPS / "small_house.yaml")
+    m = house_map()
     local = config.make_costmap("local_costmap", m)
     local.update(0.5, 0.5, 0.0)
     planner = DWAPlanner()
@@ -217,9 +226,11 @@ def _local_planner_row(quick: bool) -> dict:
 
 def run(quick: bool) -> list[dict]:
     rows = _social_layer_rows(quick)
-    house = default_config().make_costmap("global_costmap", load_map(MAPS / "small_house.yaml"))
+    house_grid = house_map()
+    house = default_config().make_costmap("global_costmap", house_grid)
     house.update(0.0, 0.0)
-    rows += _plan_rows("small_house (500x500)", house.master, 30.0, 2 if quick else 4,
+    name = f"{Path(house_grid.source).stem} ({house_grid.width}x{house_grid.height})"
+    rows += _plan_rows(name, house.master, 30.0, 2 if quick else 4,
                        5 if quick else 10, True)
     rows += _plan_rows("a 1000x1700 office floor", _office_floor(), 250.0, 2 if quick else 4,
                        3 if quick else 5, False)

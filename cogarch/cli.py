@@ -5,10 +5,11 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import warnings
 from collections.abc import Sequence
 
 from cogarch import __version__
-from cogarch.errors import CogarchError
+from cogarch.errors import CogarchError, InputWarning
 
 #: Subcommand name -> "module:function". The function receives the subparsers object, adds its
 #: parser and sets ``handler`` (a callable taking the parsed args and returning an exit code).
@@ -64,13 +65,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 0
     try:
-        return int(handler(args) or 0)
+        with warnings.catch_warnings():
+            warnings.showwarning = _one_line_input_warnings(args.command, warnings.showwarning)
+            return int(handler(args) or 0)
     except CogarchError as exc:
         print(f"cogarch {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_INVALID_INPUT
     except KeyboardInterrupt:
         print(f"cogarch {args.command}: interrupted", file=sys.stderr)
         return 130
+
+
+def _one_line_input_warnings(command: str, show_other):  # type: ignore[no-untyped-def]
+    """A warning about the user's input is one line naming where, like an error."""
+    def show(message, category, filename, lineno, file=None, line=None):  # type: ignore[no-untyped-def]
+        if issubclass(category, InputWarning):
+            print(f"cogarch {command}: warning: {message}", file=sys.stderr)
+        else:
+            show_other(message, category, filename, lineno, file, line)
+    return show
 
 
 if __name__ == "__main__":

@@ -39,6 +39,16 @@ class ConfigError(CogarchError):
         return f"{where}: {self.message}" if where else self.message
 
 
+class InputWarning(UserWarning):
+    """Input cogarch accepts but does not use (a map key map_server ignores), located like a
+    ConfigError; the ``cogarch`` command prints it as one line."""
+
+    def __init__(self, message: str, *, file: str | None = None, line: int | None = None,
+                 key: str | None = None) -> None:
+        self.location = ConfigError(message, file=file, line=line, key=key)
+        super().__init__(str(self.location))
+
+
 class WiringError(CogarchError):
     """A component graph that cannot be wired: unknown name, duplicate name or dependency cycle."""
 

@@ -1,21 +1,52 @@
-"""Shared test fixtures: where the reference data lives."""
+"""Shared test fixtures: where the test data lives.
+
+The project carries its own test data in tests/data (maps, PDDL). The reference corpus in
+../shared/data beside the checkout (real ROS maps and PDDL from other projects) is extra: tests
+that read it take the ``shared_data`` fixture and skip with one line where it is absent, as on a
+fresh clone. ``COGARCH_SHARED_DATA`` points at the corpus when it lives elsewhere.
+"""
 
 from __future__ import annotations
 
+import os
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
-#: ../shared beside the checkout (as laid out for developers and CI).
-SHARED = REPO.parent / "shared"
-SHARED_DATA = SHARED / "data"
-MAPS = SHARED_DATA / "maps"
-PDDL = SHARED_DATA / "pddl"
+_REPO = Path(__file__).resolve().parents[1]
+
+
+def _shared_data_dir() -> Path:
+    configured = os.environ.get("COGARCH_SHARED_DATA")
+    return Path(configured) if configured else _REPO.parent / "shared" / "data"
+
+
+@pytest.fixture(scope="session")
+def test_data() -> Path:
+    """The project's own test data, tests/data."""
+    return _REPO / "tests" / "data"
 
 
 @pytest.fixture(scope="session")
 def shared_data() -> Path:
-    if not SHARED_DATA.is_dir():
-        pytest.fail(f"reference data not found at {SHARED_DATA} (expected ../shared beside the repo)")
-    return SHARED_DATA
+    """The reference corpus ../shared/data; the test skips where it is absent."""
+    path = _shared_data_dir()
+    if not path.is_dir():
+        pytest.skip(f"reference corpus not found at {path} (a fresh clone has no ../shared)")
+    return path
+
+
+@pytest.fixture
+def corpus(request: pytest.FixtureRequest, test_data: Path) -> Callable[[str], Path]:
+    """``corpus("project")`` is tests/data, ``corpus("shared")`` the reference corpus (or a
+    skip): for tests parametrized over both."""
+
+    def root(name: str) -> Path:
+        if name == "project":
+            return test_data
+        if name == "shared":
+            return request.getfixturevalue("shared_data")
+        raise ValueError(f"unknown corpus {name!r}; expected 'project' or 'shared'")
+
+    return root

@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import MAPS
 from cogarch.errors import ConfigError, WiringError
 from cogarch.robot import LaserScan
 from cogarch.tier4_skills.navigation.config import NavigationConfig, load_config
@@ -135,8 +134,10 @@ def test_static_layer_interprets_the_map_like_nav2() -> None:
         StaticLayer(occupancy_map=OccupancyMap(data, 1.0, origin=(0, 0, 0.5)))
 
 
-def test_static_layer_on_a_real_map_marks_walls_lethal() -> None:
-    m = load_map(MAPS / "small_house.yaml")
+@pytest.mark.parametrize("where, name", [("project", "maps/house.yaml"),
+                                         ("shared", "maps/small_house.yaml")])
+def test_static_layer_on_a_real_map_marks_walls_lethal(corpus, where, name) -> None:
+    m = load_map(corpus(where) / name)
     costmap = LayeredCostmap(Costmap2D(m.width, m.height, m.resolution, *m.origin[:2],
                                        default_value=NO_INFORMATION))
     costmap.add_layer(StaticLayer(occupancy_map=m))
@@ -196,12 +197,14 @@ def test_inscribed_radius_comes_from_the_footprint() -> None:
     assert costmap.inscribed_radius == pytest.approx(0.2)
 
 
-def test_global_and_local_costmaps_from_the_default_config() -> None:
-    m = load_map(MAPS / "tb3_sandbox.yaml")
+@pytest.mark.parametrize("where, name, shape", [("project", "maps/warehouse.yaml", (300, 600)),
+                                                ("shared", "maps/tb3_sandbox.yaml", (384, 384))])
+def test_global_and_local_costmaps_from_the_default_config(corpus, where, name, shape) -> None:
+    m = load_map(corpus(where) / name)
     config = load_config()
     global_costmap = config.make_costmap("global_costmap", m)
     local = config.make_costmap("local_costmap", m)
-    assert global_costmap.master.grid.shape == (384, 384)
+    assert global_costmap.master.grid.shape == shape
     assert not global_costmap.rolling_window
     assert local.rolling_window and local.master.grid.shape == (200, 200)
     assert [layer.name for layer in local.layers] == [
@@ -248,17 +251,20 @@ def test_robot_geometry_is_validated() -> None:
     assert costmap.inscribed_radius == pytest.approx(0.2)
 
 
-def test_cogarch_costmap_draws_a_map_with_people_and_a_plan(tmp_path: Path, capsys) -> None:
+@pytest.mark.parametrize("where, name", [("project", "maps/house.yaml"),
+                                         ("shared", "maps/small_house.yaml")])
+def test_cogarch_costmap_draws_a_map_with_people_and_a_plan(corpus, where, name, tmp_path: Path,
+                                                            capsys) -> None:
     from cogarch.cli import main
 
     out = tmp_path / "costmap.png"
-    code = main(["costmap", str(MAPS / "small_house.yaml"), "--person", "0", "0", "negative",
+    code = main(["costmap", str(corpus(where) / name), "--person", "0", "0", "negative",
                  "--plan", "-2", "-1", "3", "2", "--out", str(out)])
     printed = capsys.readouterr().out
     assert code == 0 and out.stat().st_size > 0
     assert "closest approach" in printed
     closest = float(printed.split("closest approach ")[1].split(" m")[0])
     assert closest >= 1.6
-    assert main(["costmap", str(MAPS / "small_house.yaml"), "--person", "0", "0", "grumpy",
+    assert main(["costmap", str(corpus(where) / name), "--person", "0", "0", "grumpy",
                  "--out", str(out)]) == 2
     assert "unknown mood 'grumpy'" in capsys.readouterr().err

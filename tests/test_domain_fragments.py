@@ -108,8 +108,11 @@ def test_missing_file_is_a_clear_error(tmp_path):
         load_domain([tmp_path / "nope.pddl"])
 
 
-def test_every_shared_domain_loads_as_one_complete_file(shared_data):
-    for path in sorted((shared_data / "pddl").rglob("*domain*.pddl")):
+@pytest.mark.parametrize("where", ["project", "shared"])
+def test_every_domain_loads_as_one_complete_file(corpus, where):
+    paths = sorted((corpus(where) / "pddl").rglob("*domain*.pddl"))
+    assert paths
+    for path in paths:
         domain = load_domain([path])
         assert domain.actions, path
 

@@ -16,12 +16,40 @@ from cogarch.tier2_planner.knowledge_base import KnowledgeBase
 from cogarch.tier2_planner.simulated_actions import SimulatedAction
 
 DATA = Path(__file__).parent / "data" / "pddl"
-SHARED_CASES = [
-    ("plansys2/domain_simple.pddl", "plansys2/problem_simple_1.pddl"),
-    ("plansys2/road_trip_domain.pddl", "plansys2/road_trip_problem.pddl"),
-    ("rosplan/turtlebot_domain.pddl", "rosplan/turtlebot_problem.pddl"),
-] + [(f"ipc/{d}/domain.pddl", f"ipc/{d}/instance-{i}.pddl")
+CASES = [
+    ("project", "pddl/service_robot_domain.pddl", "pddl/service_robot_problem.pddl"),
+    ("project", "pddl/door_team_domain.pddl", "pddl/door_team_two_rooms.pddl"),
+    ("project", "pddl/lift_costs_domain.pddl", "pddl/lift_costs_problem.pddl"),
+    ("shared", "pddl/plansys2/domain_simple.pddl", "pddl/plansys2/problem_simple_1.pddl"),
+    ("shared", "pddl/plansys2/road_trip_domain.pddl", "pddl/plansys2/road_trip_problem.pddl"),
+    ("shared", "pddl/rosplan/turtlebot_domain.pddl", "pddl/rosplan/turtlebot_problem.pddl"),
+] + [("shared", f"pddl/ipc/{d}/domain.pddl", f"pddl/ipc/{d}/instance-{i}.pddl")
      for d in ("elevator-strips", "rovers-time-simple", "turn-and-open-temporal") for i in (1, 2)]
+#: Temporal problems whose plans run actions at the same time.
+OVERLAPPING = [
+    ("project", "pddl/door_team_domain.pddl", "pddl/door_team_two_rooms.pddl"),
+    ("shared", "pddl/ipc/turn-and-open-temporal/domain.pddl",
+     "pddl/ipc/turn-and-open-temporal/instance-1.pddl"),
+]
+#: (corpus, domain, problem, the first action, its planned duration, the fact its at-start
+#: effect removes): a docked robot that undocks first.
+UNDOCKING = [
+    ("project", "pddl/service_robot_domain.pddl", "pddl/service_robot_problem.pddl", "undock",
+     2.0, "(docked tiago)"),
+    ("shared", "pddl/rosplan/turtlebot_domain.pddl", "pddl/rosplan/turtlebot_problem.pddl",
+     "undock", 2.0, "(docked kenny)"),
+]
+LONG_SEARCH = [
+    ("project", "pddl/door_team_domain.pddl", "pddl/door_team_eight_rooms.pddl"),
+    OVERLAPPING[1],
+]
+
+
+def loaded(root, domain_file, problem_file) -> tuple:
+    domain = load_domain([root / domain_file])
+    kb = KnowledgeBase(domain)
+    kb.load_problem(root / problem_file)
+    return domain, kb
 
 
 def delivery() -> tuple:
@@ -42,13 +70,10 @@ def events(executive, kind):
     return [r for r in executive.trace if r["event"] == kind]
 
 
-@pytest.mark.parametrize("domain_file, problem_file", SHARED_CASES,
-                         ids=[p for _, p in SHARED_CASES])
-def test_every_shared_problem_reaches_its_goals_in_a_dry_run(shared_data, domain_file,
-                                                             problem_file):
-    domain = load_domain([shared_data / "pddl" / domain_file])
-    kb = KnowledgeBase(domain)
-    kb.load_problem(shared_data / "pddl" / problem_file)
+@pytest.mark.parametrize("where, domain_file, problem_file", CASES,
+                         ids=[p for _, _, p in CASES])
+def test_every_problem_reaches_its_goals_in_a_dry_run(corpus, where, domain_file, problem_file):
+    domain, kb = loaded(corpus(where), domain_file, problem_file)
     executive = dry_run(domain, kb)
     assert executive.status is ExecutiveStatus.SUCCEEDED, executive.outcome_reason
     assert kb.goals_hold() and executive.replans == 0
@@ -70,10 +95,11 @@ def test_sequential_plan_runs_one_action_at_a_time_and_applies_effects():
     assert kb.holds("(and (parcel_at box office) (robot_at tiago office))")
 
 
-def test_temporal_plan_runs_overlapping_actions_at_once(shared_data):
-    domain = load_domain([shared_data / "pddl/ipc/turn-and-open-temporal/domain.pddl"])
-    kb = KnowledgeBase(domain)
-    kb.load_problem(shared_data / "pddl/ipc/turn-and-open-temporal/instance-1.pddl")
+@pytest.mark.parametrize("where, domain_file, problem_file", OVERLAPPING,
+                         ids=[p for _, _, p in OVERLAPPING])
+def test_temporal_plan_runs_overlapping_actions_at_once(corpus, where, domain_file,
+                                                        problem_file):
+    domain, kb = loaded(corpus(where), domain_file, problem_file)
     executive = dry_run(domain, kb)
     assert executive.status is ExecutiveStatus.SUCCEEDED
     running, most = set(), 0
@@ -158,18 +184,19 @@ def test_a_plan_using_an_unbound_action_fails_at_once_without_retrying():
     assert not events(executive, "dispatch") and not events(executive, "replan")
 
 
-def test_cancel_stops_the_running_action_and_undoes_its_start_effects(shared_data):
-    domain = load_domain([shared_data / "pddl/rosplan/turtlebot_domain.pddl"])
-    kb = KnowledgeBase(domain)
-    kb.load_problem(shared_data / "pddl/rosplan/turtlebot_problem.pddl")
+@pytest.mark.parametrize("where, domain_file, problem_file, action, planned, docked", UNDOCKING,
+                         ids=[p for _, _, p, *_ in UNDOCKING])
+def test_cancel_stops_the_running_action_and_undoes_its_start_effects(
+        corpus, where, domain_file, problem_file, action, planned, docked):
+    domain, kb = loaded(corpus(where), domain_file, problem_file)
     runtime, executive = wired(domain, kb)
     executive.set_goals(kb.goals)
     runtime.run(until=lambda: bool(events(executive, "dispatch")))
-    assert not kb.holds("(docked kenny)")  # undock's at-start effect
+    assert not kb.holds(docked)  # undock's at-start effect
     executive.cancel()
     assert executive.status is ExecutiveStatus.CANCELLED
-    assert kb.holds("(docked kenny)")
-    assert not runtime.is_active("undock")
+    assert kb.holds(docked)
+    assert not runtime.is_active(action)
 
 
 def test_trace_is_json_with_times_outcomes_and_replans():
@@ -233,21 +260,22 @@ def test_progress_reports_steps_and_running_actions():
     assert executive.status is ExecutiveStatus.IDLE and not executive.running_actions
 
 
-def test_an_action_that_overruns_its_planned_duration_is_cancelled_and_replanned(shared_data):
-    domain = load_domain([shared_data / "pddl/rosplan/turtlebot_domain.pddl"])
-    kb = KnowledgeBase(domain)
-    kb.load_problem(shared_data / "pddl/rosplan/turtlebot_problem.pddl")
+@pytest.mark.parametrize("where, domain_file, problem_file, action, planned, docked", UNDOCKING,
+                         ids=[p for _, _, p, *_ in UNDOCKING])
+def test_an_action_that_overruns_its_planned_duration_is_cancelled_and_replanned(
+        corpus, where, domain_file, problem_file, action, planned, docked):
+    domain, kb = loaded(corpus(where), domain_file, problem_file)
     runtime = Runtime()
     bindings = add_simulated_actions(runtime, domain, kb)
-    runtime.component("undock").duration = lambda args: 10.0  # planned: 2 s
+    runtime.component(action).duration = lambda args: 5 * planned
     executive = runtime.add(Executive(kb, domain, bindings=bindings, max_replans=1,
                                       max_overrun=0.5))
     executive.set_goals(kb.goals)
     runtime.run(duration=60, until=lambda: executive.status.finished)
     outcome = events(executive, "outcome")[0]
     assert outcome["outcome"] == "failed"
-    assert outcome["reason"].startswith("overran its planned 2 s")
-    assert 3.0 <= outcome["time"] <= 3.2
+    assert outcome["reason"].startswith(f"overran its planned {planned:g} s")
+    assert 1.5 * planned <= outcome["time"] <= 1.5 * planned + 0.2
     assert events(executive, "replan")[0]["attempt"] == 1
 
 
@@ -281,12 +309,13 @@ def test_constants_negative_conditions_forall_and_conditional_effects():
     assert not kb.holds("(lit l3)")  # only the lamps of the room it was in
 
 
-def test_a_planner_timeout_is_enforced_inside_the_executive(shared_data):
+@pytest.mark.parametrize("where, domain_file, problem_file", LONG_SEARCH,
+                         ids=[p for _, _, p in LONG_SEARCH])
+def test_a_planner_timeout_is_enforced_inside_the_executive(corpus, where, domain_file,
+                                                            problem_file):
     from cogarch.tier2_planner.planner import Planner
 
-    domain = load_domain([shared_data / "pddl/ipc/turn-and-open-temporal/domain.pddl"])
-    kb = KnowledgeBase(domain)
-    kb.load_problem(shared_data / "pddl/ipc/turn-and-open-temporal/instance-1.pddl")
+    domain, kb = loaded(corpus(where), domain_file, problem_file)
     executive = dry_run(domain, kb, Planner("kairos", timeout=0.01))
     assert executive.status is ExecutiveStatus.FAILED
     assert executive.outcome_reason.startswith("timeout: no plan within the timeout of 0.01 s")

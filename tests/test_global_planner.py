@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-from conftest import MAPS
 from cogarch.tier4_skills.navigation.config import default_config
 from cogarch.tier4_skills.navigation.costmap import LETHAL_OBSTACLE, Costmap2D
 from cogarch.tier4_skills.navigation.global_planner import GlobalPlanner, path_cost
@@ -23,10 +22,12 @@ def open_room(width_m: float = 10.0, height_m: float = 6.0, res: float = 0.05) -
     return OccupancyMap(data, res)
 
 
-def test_path_cost_equals_an_exact_dijkstra_on_small_house() -> None:
+@pytest.mark.parametrize("where, name", [("project", "maps/house.yaml"),
+                                         ("shared", "maps/small_house.yaml")])
+def test_path_cost_equals_an_exact_dijkstra_on_a_real_map(corpus, where, name) -> None:
     skimage_graph = pytest.importorskip("skimage.graph")
     config = default_config()
-    costmap = config.make_costmap("global_costmap", load_map(MAPS / "small_house.yaml"))
+    costmap = config.make_costmap("global_costmap", load_map(corpus(where) / name))
     costmap.update(0.0, 0.0)
     planner = GlobalPlanner()
     grid = costmap.master.grid
@@ -125,9 +126,12 @@ def test_with_the_social_layer_the_path_keeps_out_of_the_negative_zone() -> None
     assert math.hypot(path[-1][0] - 9.0, path[-1][1] - 3.2) < 0.05
 
 
-def test_coarse_to_fine_search_on_large_grids_stays_within_one_percent() -> None:
+@pytest.mark.parametrize("where, name", [("project", "maps/house.yaml"),
+                                         ("shared", "maps/small_house.yaml")])
+def test_coarse_to_fine_search_on_large_grids_stays_within_one_percent(corpus, where,
+                                                                       name) -> None:
     skimage_graph = pytest.importorskip("skimage.graph")
-    costmap = default_config().make_costmap("global_costmap", load_map(MAPS / "small_house.yaml"))
+    costmap = default_config().make_costmap("global_costmap", load_map(corpus(where) / name))
     costmap.update(0.0, 0.0)
     grid = costmap.master.grid
     free = np.argwhere(grid == 0)

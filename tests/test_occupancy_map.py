@@ -8,46 +8,64 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from conftest import MAPS
-from cogarch.errors import ConfigError
+from cogarch.errors import ConfigError, InputWarning
 from cogarch.tier4_skills.navigation.occupancy_map import OccupancyMap, load_map
 
 
 
-def expected_counts(name: str, free_thresh: float, occupied_thresh: float) -> dict[str, int]:
+def expected_counts(image: Path, free_thresh: float, occupied_thresh: float) -> dict[str, int]:
     """Counts computed straight from the image with map_server's formula."""
-    pixels = np.asarray(Image.open(MAPS / f"{name}.pgm"), dtype=np.float64)
+    pixels = np.asarray(Image.open(image), dtype=np.float64)
     p = (255.0 - pixels) / 255.0
     occupied = int((p > occupied_thresh).sum())
     free = int((p < free_thresh).sum())
     return {"free": free, "occupied": occupied, "unknown": pixels.size - free - occupied}
 
 
-@pytest.mark.parametrize("name, size, origin, free_thresh", [
-    ("small_house", (500, 500), (-12.5, -12.5, 0.0), 0.196),
-    ("depot", (604, 307), (0.0, 0.0, 0.0), 0.25),
-    ("tb3_sandbox", (384, 384), (-10.0, -10.0, 0.0), 0.196),
+@pytest.mark.parametrize("where, name, size, origin, free_thresh", [
+    ("project", "maps/house", (400, 320), (-10.0, -8.0, 0.0), 0.196),
+    ("project", "maps/warehouse", (600, 300), (0.0, 0.0, 0.0), 0.25),
+    ("project", "maps/circle_room", (120, 120), (-3.0, -3.0, 0.0), 0.196),
+    ("shared", "maps/small_house", (500, 500), (-12.5, -12.5, 0.0), 0.196),
+    ("shared", "maps/depot", (604, 307), (0.0, 0.0, 0.0), 0.25),
+    ("shared", "maps/tb3_sandbox", (384, 384), (-10.0, -10.0, 0.0), 0.196),
 ])
-def test_every_shared_map_loads_with_its_geometry_and_cell_counts(name, size, origin,
-                                                                  free_thresh) -> None:
-    m = load_map(MAPS / f"{name}.yaml")
+def test_every_map_loads_with_its_geometry_and_cell_counts(corpus, where, name, size, origin,
+                                                           free_thresh) -> None:
+    m = load_map(corpus(where) / f"{name}.yaml")
     assert (m.width, m.height) == size
     assert m.resolution == pytest.approx(0.05)
     assert m.origin == pytest.approx(origin)
-    assert m.counts() == expected_counts(name, free_thresh, 0.65)
+    assert m.counts() == expected_counts(corpus(where) / f"{name}.pgm", free_thresh, 0.65)
     assert m.counts()["occupied"] > 0 and m.counts()["free"] > 0
 
 
-def test_pixel_rows_run_top_down_and_map_y_runs_up() -> None:
-    m = load_map(MAPS / "small_house.yaml")
-    pixels = np.asarray(Image.open(MAPS / "small_house.pgm"))
+@pytest.mark.parametrize("where, name, lower_left", [
+    ("project", "maps/house", (-10.0, -8.0)),
+    ("shared", "maps/small_house", (-12.5, -12.5)),
+])
+def test_pixel_rows_run_top_down_and_map_y_runs_up(corpus, where, name, lower_left) -> None:
+    m = load_map(corpus(where) / f"{name}.yaml")
+    pixels = np.asarray(Image.open(corpus(where) / f"{name}.pgm"))
     # The image's first row is the top of the map: the largest y, the last grid row.
     assert np.array_equal(m.data[-1] == 100, pixels[0] < 50)
     assert np.array_equal(m.data[0] == 100, pixels[-1] < 50)
     # The origin is the lower-left corner of cell (0, 0).
-    assert m.world_to_cell(-12.5 + 0.01, -12.5 + 0.01) == (0, 0)
-    assert m.cell_to_world(0, 0) == pytest.approx((-12.475, -12.475))
-    assert m.world_to_cell(*m.cell_to_world(123, 321)) == (123, 321)
+    x0, y0 = lower_left
+    assert m.world_to_cell(x0 + 0.01, y0 + 0.01) == (0, 0)
+    assert m.cell_to_world(0, 0) == pytest.approx((x0 + 0.025, y0 + 0.025))
+    assert m.world_to_cell(*m.cell_to_world(123, 221)) == (123, 221)
+
+
+def test_the_house_is_drawn_where_its_generator_says(test_data) -> None:
+    m = load_map(test_data / "maps" / "house.yaml")
+
+    def at(x: float, y: float) -> int:
+        col, row = m.world_to_cell(x, y)
+        return int(m.data[row, col])
+
+    assert at(0.0, 0.0) == 0 and at(6.05, 3.0) == 100 and at(6.05, 0.5) == 0  # kitchen door
+    assert at(-9.8, 0.0) == -1  # outside the outer wall
 
 
 def write_map(tmp_path: Path, yaml_text: str, pixels: np.ndarray | None = None,
@@ -89,7 +107,6 @@ def test_png_images_load(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("text, key", [
     ("resolution: 0.1\norigin: [0, 0, 0]\noccupied_thresh: 0.65\nfree_thresh: 0.2\n", "image"),
-    (BASE.format(negate=0, extra="modee: trinary"), "modee"),
     (BASE.format(negate=0, extra="").replace("0.1", "-1"), "resolution"),
     (BASE.format(negate=0, extra="").replace("[1.0, 2.0, 0.0]", "[1.0, 2.0]"), "origin"),
     (BASE.format(negate=0, extra="mode: tri"), "mode"),
@@ -105,11 +122,23 @@ def test_bad_map_files_name_the_key(tmp_path: Path, text: str, key: str) -> None
     assert str(path) in str(info.value)
 
 
-def test_unknown_key_error_has_its_line_and_a_suggestion(tmp_path: Path) -> None:
-    path = write_map(tmp_path, BASE.format(negate=0, extra="modee: trinary"), PIXELS)
-    with pytest.raises(ConfigError, match="did you mean 'mode'") as info:
-        load_map(path)
-    assert info.value.line == 7
+def test_a_key_map_server_ignores_is_a_warning_with_its_line_and_a_suggestion(
+        tmp_path: Path) -> None:
+    path = write_map(tmp_path, BASE.format(negate=0, extra="modee: scale"), PIXELS)
+    with pytest.warns(InputWarning, match="did you mean 'mode'") as caught:
+        m = load_map(path)
+    assert caught[0].message.location.line == 7 and caught[0].message.location.key == "modee"
+    assert m.data.tolist() == [[-1, 0, 100], [100, 0, -1]]  # read as trinary, like map_server
+
+
+def test_nav2s_map_type_key_loads_with_one_warning_line_from_the_cli(test_data, tmp_path,
+                                                                      capsys) -> None:
+    from cogarch.cli import main
+
+    source = test_data / "maps" / "circle_room.yaml"
+    assert main(["costmap", str(source), "--out", str(tmp_path / "c.png")]) == 0
+    warning, = [line for line in capsys.readouterr().err.splitlines() if line]
+    assert warning.startswith(f"cogarch costmap: warning: {source}:10: map_type: key ignored")
 
 
 def test_missing_or_broken_image_names_the_image(tmp_path: Path) -> None:

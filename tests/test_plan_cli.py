@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
+
 from cogarch.cli import main
 
 DATA = Path(__file__).parent / "data" / "pddl"
@@ -35,6 +37,12 @@ def test_invalid_input_exits_2_naming_file_and_line(tmp_path, capsys):
     assert f"{bad}:9:" in err and "type mismatch" in err
 
 
+def test_an_unsolvable_problem_exits_3(test_data, capsys):
+    problem = test_data / "pddl" / "delivery_unreachable.pddl"
+    assert main(["plan", *FRAGMENTS, str(problem)]) == 3
+    assert "no plan reaches the goals (parcel_at box office)" in capsys.readouterr().err
+
+
 def test_no_plan_exits_3(tmp_path, capsys):
     cut = tmp_path / "cut.pddl"
     cut.write_text(Path(PROBLEM).read_text().replace("(connected hall office)", ""))
@@ -42,10 +50,14 @@ def test_no_plan_exits_3(tmp_path, capsys):
     assert "no plan reaches the goals (parcel_at box office)" in capsys.readouterr().err
 
 
-def test_timeout_exits_4(shared_data, capsys):
-    folder = shared_data / "pddl/ipc/turn-and-open-temporal"
-    code = main(["plan", str(folder / "domain.pddl"), str(folder / "instance-1.pddl"),
-                 "--timeout", "0.01"])
+@pytest.mark.parametrize("where, domain_file, problem_file", [
+    ("project", "pddl/door_team_domain.pddl", "pddl/door_team_eight_rooms.pddl"),
+    ("shared", "pddl/ipc/turn-and-open-temporal/domain.pddl",
+     "pddl/ipc/turn-and-open-temporal/instance-1.pddl"),
+])
+def test_timeout_exits_4(corpus, where, domain_file, problem_file, capsys):
+    root = corpus(where)
+    code = main(["plan", str(root / domain_file), str(root / problem_file), "--timeout", "0.01"])
     assert code == 4 and "timeout" in capsys.readouterr().err
 
 

@@ -11,19 +11,34 @@ from cogarch.tier2_planner.fragments import builtin_domain_path, load_domain
 from cogarch.tier2_planner.knowledge_base import KnowledgeBase
 from cogarch.tier2_planner.planner import Planner
 
-DATA = Path(__file__).parent / "data" / "pddl"
-# Every shared problem is planned, validated and executed by tests/test_executive.py; here a
-# classical one and the temporal one whose rounded durations need the kairos validator.
-SHARED_CASES = [
-    ("plansys2/road_trip_domain.pddl", "plansys2/road_trip_problem.pddl"),
-    ("ipc/elevator-strips/domain.pddl", "ipc/elevator-strips/instance-1.pddl"),
+# Every problem is planned, validated and executed by tests/test_executive.py; here, from each
+# corpus, a temporal one with numeric durations and a classical one with action costs.
+CASES = [
+    ("project", "pddl/service_robot_domain.pddl", "pddl/service_robot_problem.pddl"),
+    ("project", "pddl/lift_costs_domain.pddl", "pddl/lift_costs_problem.pddl"),
+    ("shared", "pddl/plansys2/road_trip_domain.pddl", "pddl/plansys2/road_trip_problem.pddl"),
+    ("shared", "pddl/ipc/elevator-strips/domain.pddl", "pddl/ipc/elevator-strips/instance-1.pddl"),
+]
+#: (corpus, domain, problem) that no engine solves within a hundredth of a second.
+LONG_SEARCH = [
+    ("project", "pddl/door_team_domain.pddl", "pddl/door_team_eight_rooms.pddl"),
+    ("shared", "pddl/ipc/turn-and-open-temporal/domain.pddl",
+     "pddl/ipc/turn-and-open-temporal/instance-1.pddl"),
 ]
 
 
-def delivery() -> tuple:
-    domain = load_domain([DATA / "delivery_navigation.pddl", DATA / "delivery_parcels.pddl"])
+def loaded(root, domain_file, problem_file) -> tuple:
+    domain = load_domain([root / domain_file])
     kb = KnowledgeBase(domain)
-    kb.load_problem(DATA / "delivery_problem.pddl")
+    kb.load_problem(root / problem_file)
+    return domain, kb
+
+
+def delivery() -> tuple:
+    data = Path(__file__).parent / "data" / "pddl"
+    domain = load_domain([data / "delivery_navigation.pddl", data / "delivery_parcels.pddl"])
+    kb = KnowledgeBase(domain)
+    kb.load_problem(data / "delivery_problem.pddl")
     return domain, kb
 
 
@@ -32,12 +47,10 @@ def kairos() -> Planner:
     return Planner("kairos")
 
 
-@pytest.mark.parametrize("domain_file, problem_file", SHARED_CASES,
-                         ids=[p for _, p in SHARED_CASES])
-def test_every_shared_problem_plans_and_validates(kairos, shared_data, domain_file, problem_file):
-    domain = load_domain([shared_data / "pddl" / domain_file])
-    kb = KnowledgeBase(domain)
-    kb.load_problem(shared_data / "pddl" / problem_file)
+@pytest.mark.parametrize("where, domain_file, problem_file", CASES,
+                         ids=[p for _, _, p in CASES])
+def test_every_problem_plans_and_validates(kairos, corpus, where, domain_file, problem_file):
+    domain, kb = loaded(corpus(where), domain_file, problem_file)
     result = kairos.plan(domain, kb)
     assert result.status == "plan", result.message
     assert result.validated and result.actions
@@ -75,10 +88,10 @@ def test_no_plan_names_the_unmet_goals(kairos):
     assert "(parcel_at box office)" in result.message
 
 
-def test_timeout_is_enforced_and_reported(shared_data):
-    domain = load_domain([shared_data / "pddl/ipc/turn-and-open-temporal/domain.pddl"])
-    kb = KnowledgeBase(domain)
-    kb.load_problem(shared_data / "pddl/ipc/turn-and-open-temporal/instance-1.pddl")
+@pytest.mark.parametrize("where, domain_file, problem_file", LONG_SEARCH,
+                         ids=[p for _, _, p in LONG_SEARCH])
+def test_timeout_is_enforced_and_reported(corpus, where, domain_file, problem_file):
+    domain, kb = loaded(corpus(where), domain_file, problem_file)
     result = Planner("kairos", timeout=0.01).plan(domain, kb)
     assert result.status == "timeout"
     assert result.planning_time < 3.0  # killed within the grace, not left to run
@@ -108,10 +121,12 @@ def test_fast_downward_plans_a_classical_domain():
         assert result.validated and result.engine == engine
 
 
-def test_engine_unable_to_plan_a_problem_says_why(shared_data):
-    domain = load_domain([shared_data / "pddl/rosplan/turtlebot_domain.pddl"])
-    kb = KnowledgeBase(domain)
-    kb.load_problem(shared_data / "pddl/rosplan/turtlebot_problem.pddl")
+@pytest.mark.parametrize("where, domain_file, problem_file", [
+    ("project", "pddl/service_robot_domain.pddl", "pddl/service_robot_problem.pddl"),
+    ("shared", "pddl/rosplan/turtlebot_domain.pddl", "pddl/rosplan/turtlebot_problem.pddl"),
+])
+def test_engine_unable_to_plan_a_problem_says_why(corpus, where, domain_file, problem_file):
+    domain, kb = loaded(corpus(where), domain_file, problem_file)
     result = Planner("fast-downward").plan(domain, kb)
     assert result.status == "error" and "continuous_time" in result.message
 
@@ -130,9 +145,17 @@ def test_planning_without_goals_is_a_clear_error(kairos):
         kairos.plan(domain, kb)
 
 
-def test_fast_downward_plans_integer_action_costs(shared_data):
-    domain = load_domain([shared_data / "pddl/ipc/elevator-strips/domain.pddl"])
-    kb = KnowledgeBase(domain)
-    kb.load_problem(shared_data / "pddl/ipc/elevator-strips/instance-1.pddl")
+def test_fast_downward_finds_the_cheapest_plan_with_integer_action_costs(test_data):
+    domain, kb = loaded(test_data, "pddl/lift_costs_domain.pddl", "pddl/lift_costs_problem.pddl")
+    result = Planner("fast-downward").plan(domain, kb)
+    assert result.status == "plan" and result.validated and not result.temporal
+    # Stopping at floor 1 on the way up (cost 1 + 1) beats the direct trip f0 -> f2 (cost 3).
+    assert [(a.name, a.args) for a in result.actions if a.name == "travel"] == [
+        ("travel", ("f0", "f1")), ("travel", ("f1", "f2"))]
+
+
+def test_fast_downward_plans_integer_action_costs_of_the_ipc_elevator(shared_data):
+    domain, kb = loaded(shared_data, "pddl/ipc/elevator-strips/domain.pddl",
+                        "pddl/ipc/elevator-strips/instance-1.pddl")
     result = Planner("fast-downward").plan(domain, kb)
     assert result.status == "plan" and result.validated and not result.temporal

@@ -10,7 +10,6 @@ from cogarch.errors import ConfigError
 from cogarch.sim.scenario import load_scenario, parse_scenario
 from cogarch.sim.world import World
 
-from conftest import MAPS
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "scenarios"
 
@@ -110,16 +109,19 @@ def test_floors_must_be_served_by_the_elevator(tmp_path: Path) -> None:
     assert err.key == "people[0].floor" and "floor 4" in str(err)
 
 
-def test_ros_map_file_scenario(tmp_path: Path) -> None:
-    path = tmp_path / "depot.yaml"
-    path.write_text(f"map:\n  file: {MAPS / 'depot.yaml'}\nrobot:\n  start: [5.0, 5.0, 0.0]\n")
+@pytest.mark.parametrize("where, name", [("project", "maps/warehouse.yaml"),
+                                         ("shared", "maps/depot.yaml")])
+def test_ros_map_file_scenario(corpus, where, name, tmp_path: Path) -> None:
+    map_file = corpus(where) / name
+    path = tmp_path / "scenario.yaml"
+    path.write_text(f"map:\n  file: {map_file}\nrobot:\n  start: [5.0, 5.0, 0.0]\n")
     world = World.from_scenario(load_scenario(path))
-    assert world.occupancy_map.source.endswith("depot.yaml")
+    assert world.occupancy_map.source == str(map_file)
     assert world.floor_plan.resolution == 0.05
     scan = world.laser_scan()
     assert (scan.ranges < 10.0).any()
     furnished = tmp_path / "furnished.yaml"
-    furnished.write_text(f"map:\n  file: {MAPS / 'depot.yaml'}\n  boxes: [[6, 6, 7, 7]]\n"
+    furnished.write_text(f"map:\n  file: {map_file}\n  boxes: [[6, 6, 7, 7]]\n"
                          "robot:\n  start: [5.0, 5.0, 0.0]\n")
     grid = World.from_scenario(load_scenario(furnished)).occupancy_map
     col, row = grid.world_to_cell(6.5, 6.5)

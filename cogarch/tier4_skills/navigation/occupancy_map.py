@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -10,7 +11,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from cogarch.errors import ConfigError, closest
+from cogarch.errors import ConfigError, InputWarning, closest
 
 #: Occupancy values, as in nav_msgs/OccupancyGrid.
 UNKNOWN = -1
@@ -97,8 +98,12 @@ def load_map(yaml_path: str | Path) -> OccupancyMap:
             ``occupied_thresh``, ``free_thresh``, optional ``mode``).
 
     Raises:
-        ConfigError: unreadable file, missing or unknown key, bad value, or unreadable image;
-            the message names the file, the key (with its line) or the image.
+        ConfigError: unreadable file, missing key, bad value, or unreadable image; the
+            message names the file, the key (with its line) or the image.
+
+    Warns:
+        InputWarning: a key map_server does not read (such as Nav2's ``map_type``); the map
+            loads, as in map_server.
     """
     path = Path(yaml_path)
     try:
@@ -119,10 +124,13 @@ def load_map(yaml_path: str | Path) -> OccupancyMap:
     def bad(key: str, message: str) -> ConfigError:
         return ConfigError(message, file=str(path), line=lines.get(key), key=key)
 
+    known = _REQUIRED_KEYS + _OPTIONAL_KEYS
     for key in doc:
-        if key not in _REQUIRED_KEYS + _OPTIONAL_KEYS:
-            raise bad(str(key), f"unknown map key{closest(str(key), _REQUIRED_KEYS + _OPTIONAL_KEYS)}"
-                                f"; expected {', '.join(_REQUIRED_KEYS + _OPTIONAL_KEYS)}")
+        if key not in known:  # map_server reads only its keys; Nav2's tools add others
+            warnings.warn(InputWarning(
+                f"key ignored, as map_server ignores it{closest(str(key), known)}; map_server "
+                f"reads {', '.join(known)}", file=str(path), line=lines.get(str(key)),
+                key=str(key)), stacklevel=2)
     for key in _REQUIRED_KEYS:
         if key not in doc:
             raise ConfigError(f"missing required key '{key}'", file=str(path), key=key)

@@ -1,0 +1,11 @@
+;; Two visitors; the cheapest plan stops at floor 1 on the way up.
+(define (problem two_visitors)
+  (:domain lift_costs)
+  (:objects f0 f1 f2 f3 - floor ana ben - visitor)
+  (:init (lift_at f0) (waiting ana f0) (waiting ben f1) (locked f3)
+         (= (total-cost) 0)
+         (= (travel_cost f0 f1) 1) (= (travel_cost f1 f0) 1) (= (travel_cost f1 f2) 1) (= (travel_cost f2 f1) 1)
+         (= (travel_cost f0 f2) 3) (= (travel_cost f2 f0) 3) (= (travel_cost f2 f3) 1) (= (travel_cost f3 f2) 1)
+         (= (travel_cost f0 f3) 4) (= (travel_cost f3 f0) 4) (= (travel_cost f1 f3) 2) (= (travel_cost f3 f1) 2))
+  (:goal (and (arrived ana f2) (arrived ben f2)))
+  (:metric minimize (total-cost)))
