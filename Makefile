@@ -4,8 +4,10 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip --disable-pip-version-check -q
 OUT ?= out
+# Extra pytest arguments, e.g. make test PYTEST_ARGS="-x --durations=10".
+PYTEST_ARGS ?=
 
-.PHONY: demo test test-all bench install install-dev clean
+.PHONY: demo test test-slow test-all bench install install-dev clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -30,10 +32,14 @@ demo: $(VENV)/.installed-base
 	$(VENV)/bin/cogarch run examples/elevator_challenge --out $(OUT)/elevator_challenge
 
 test: $(VENV)/.installed-dev
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q $(PYTEST_ARGS)
+
+# Only the tests marked slow (CI runs them after `make test`).
+test-slow: $(VENV)/.installed-dev
+	$(PY) -m pytest -q -m slow $(PYTEST_ARGS)
 
 test-all: $(VENV)/.installed-dev
-	$(PY) -m pytest -q -m ''
+	$(PY) -m pytest -q -m '' $(PYTEST_ARGS)
 
 bench: $(VENV)/.installed-dev
 	$(PY) benchmarks/run.py --out $(OUT)/benchmarks
