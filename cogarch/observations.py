@@ -1,4 +1,8 @@
-"""What a people sensor reports: the common interface of the camera pipeline and the simulated sensor."""
+"""What a people sensor reports: the common interface of the camera pipeline and the simulated sensor.
+
+A core type: the robot interface (cogarch.robot), the simulator and the people skill all use it,
+so it lives below the tiers and the core never imports a tier for it.
+"""
 
 from __future__ import annotations
 

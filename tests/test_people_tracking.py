@@ -10,7 +10,7 @@ import pytest
 from cogarch.knowledge_graph.graph import KnowledgeGraph
 from cogarch.knowledge_graph.transforms import Transform
 from cogarch.runtime import COMPONENTS, Runtime
-from cogarch.tier4_skills.people.observations import PersonObservation
+from cogarch.observations import PersonObservation
 from cogarch.tier4_skills.people.skill import PeopleDetectorSkill
 from cogarch.tier4_skills.people.tracking import PeopleTracker
 

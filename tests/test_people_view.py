@@ -9,7 +9,7 @@ import pytest
 from cogarch.knowledge_graph.transforms import Transform
 from cogarch.runtime import Runtime
 from cogarch.tier4_skills.people.field_of_view import SensorView
-from cogarch.tier4_skills.people.observations import PersonObservation
+from cogarch.observations import PersonObservation
 from cogarch.tier4_skills.people.projection import CameraIntrinsics
 from cogarch.tier4_skills.people.skill import PeopleDetectorSkill
 from cogarch.tier4_skills.people.tracking import PeopleTracker

@@ -17,7 +17,7 @@ from cogarch.elevator.passengers import Passenger
 from cogarch.errors import ConfigError
 from cogarch.sim.scenario import PersonSpec, Scenario, load_scenario
 from cogarch.sim.yaml_document import Located, load_yaml
-from cogarch.tier4_skills.people.observations import MOODS
+from cogarch.observations import MOODS
 
 #: The fault variants a run can inject (see :class:`cogarch.elevator.faults.ElevatorFaults`).
 FAULTS: dict[str, str] = {

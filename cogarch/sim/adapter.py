@@ -9,7 +9,7 @@ from cogarch.knowledge_graph.transforms import Transform
 from cogarch.robot import LaserScan, Utterance
 from cogarch.sim.scenario import Scenario, load_scenario
 from cogarch.sim.world import World
-from cogarch.tier4_skills.people.observations import PersonObservation
+from cogarch.observations import PersonObservation
 
 
 class SimulatedRobot:

@@ -10,7 +10,7 @@ from numba import njit
 
 from cogarch.sim.floor_plan import FloorPlan
 from cogarch.sim.people import SimPerson
-from cogarch.tier4_skills.people.observations import MOODS, PersonObservation
+from cogarch.observations import MOODS, PersonObservation
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ from cogarch.sim.people import BEHAVIOURS, SocialForceParams
 from cogarch.sim.people_sensor import PeopleSensorSpec
 from cogarch.sim.robot import RobotSpec
 from cogarch.sim.yaml_document import Located, Section, load_yaml, parse_yaml
-from cogarch.tier4_skills.people.observations import MOODS
+from cogarch.observations import MOODS
 
 Pose = tuple[float, float, float]
 

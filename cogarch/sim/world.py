@@ -19,7 +19,7 @@ from cogarch.sim.people import SimPerson, SocialForceModel
 from cogarch.sim.people_sensor import PeopleSensor
 from cogarch.sim.robot import SimRobot
 from cogarch.sim.scenario import Scenario
-from cogarch.tier4_skills.people.observations import PersonObservation
+from cogarch.observations import PersonObservation
 
 if TYPE_CHECKING:
     from cogarch.tier4_skills.navigation.occupancy_map import OccupancyMap

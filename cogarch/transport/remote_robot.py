@@ -29,7 +29,7 @@ import numpy as np
 
 from cogarch.components import Component
 from cogarch.robot import LaserScan, Utterance
-from cogarch.tier4_skills.people.observations import PersonObservation
+from cogarch.observations import PersonObservation
 from cogarch.transport.bus import Bus, check_name
 from cogarch.transport.graph_replication import to_json
 

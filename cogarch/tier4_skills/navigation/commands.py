@@ -35,7 +35,7 @@ def _run(args: argparse.Namespace) -> int:
     from cogarch.tier4_skills.navigation.people import Person
     from cogarch.tier4_skills.navigation.proxemic_layer import ProxemicLayer
     from cogarch.tier4_skills.navigation.social_layer import SocialLayer
-    from cogarch.tier4_skills.people.observations import MOODS
+    from cogarch.observations import MOODS
 
     config = load_config(args.config) if args.config else default_config()
     mode = args.mode or config.social_mode

@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from cogarch.tier4_skills.people.observations import MOODS
+from cogarch.observations import MOODS
 
 #: The paper's rule: a person whose face was never seen counts as neutral.
 DEFAULT_MOOD = "neutral"

@@ -39,7 +39,7 @@ from cogarch.tier4_skills.navigation.costmap import (
 )
 from cogarch.tier4_skills.navigation.people import Person, normalise_mood
 from cogarch.tier4_skills.navigation.people_layer import PeopleLayer
-from cogarch.tier4_skills.people.observations import MOODS
+from cogarch.observations import MOODS
 
 
 class SocialLayer(PeopleLayer):

@@ -11,7 +11,7 @@ import numpy as np
 from cogarch.tier4_skills.people.face_detector import HaarFaceDetector
 from cogarch.tier4_skills.people.fusion import PersonDetection, fuse, head_region
 from cogarch.tier4_skills.people.mood_detector import MoodDetector
-from cogarch.tier4_skills.people.observations import PersonObservation
+from cogarch.observations import PersonObservation
 from cogarch.tier4_skills.people.person_detector import PersonDetector, make_person_detector
 from cogarch.tier4_skills.people.projection import (CameraIntrinsics, optical_to_body,
                                                     torso_point)

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from cogarch.tier4_skills.people.observations import PersonObservation
+from cogarch.observations import PersonObservation
 
 if TYPE_CHECKING:
     from cogarch.tier4_skills.people.camera_pipeline import CameraPeoplePipeline

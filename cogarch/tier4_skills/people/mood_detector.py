@@ -11,7 +11,7 @@ import numpy as np
 
 from cogarch.errors import ConfigError
 from cogarch.tier4_skills.people.mood_model import EMOTIONS
-from cogarch.tier4_skills.people.observations import MOODS
+from cogarch.observations import MOODS
 
 Box = tuple[float, float, float, float]
 

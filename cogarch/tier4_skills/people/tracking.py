@@ -8,7 +8,7 @@ from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 from cogarch.tier4_skills.people.field_of_view import SensorView
-from cogarch.tier4_skills.people.observations import MOODS, PersonObservation
+from cogarch.observations import MOODS, PersonObservation
 
 if TYPE_CHECKING:
     from cogarch.knowledge_graph.graph import KnowledgeGraph
