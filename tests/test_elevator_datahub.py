@@ -54,7 +54,7 @@ def test_bad_files(tmp_path):
     assert info.value.line == 1
     with pytest.raises(ConfigError, match="expected .json"):
         DataHub.load(tmp_path / "shops.txt")
-    with pytest.raises(ConfigError, match="cannot read"):
+    with pytest.raises(ConfigError, match="shop list not found"):
         DataHub.load(tmp_path / "missing.json")
     hub = DataHub.from_data(SHOPS)
     with pytest.raises(ConfigError, match="did you mean 'shop_"):

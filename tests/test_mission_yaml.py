@@ -146,7 +146,7 @@ def test_errors_name_the_key_path_and_line(tmp_path, change, line, key, message)
 
 
 def test_file_level_errors(tmp_path):
-    with pytest.raises(ConfigError, match="cannot read mission"):
+    with pytest.raises(ConfigError, match="mission file not found"):
         load_mission(tmp_path / "missing.yaml")
     with pytest.raises(ConfigError) as info:
         load_mission(write(tmp_path, "mission: m\nstates: [a\n"))

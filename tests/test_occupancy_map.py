@@ -30,6 +30,7 @@ def expected_counts(image: Path, free_thresh: float, occupied_thresh: float) -> 
     ("shared", "maps/depot", (604, 307), (0.0, 0.0, 0.0), 0.25),
     ("shared", "maps/tb3_sandbox", (384, 384), (-10.0, -10.0, 0.0), 0.196),
 ])
+@pytest.mark.filterwarnings("ignore::cogarch.errors.InputWarning")  # circle_room's map_type
 def test_every_map_loads_with_its_geometry_and_cell_counts(corpus, where, name, size, origin,
                                                            free_thresh) -> None:
     m = load_map(corpus(where) / f"{name}.yaml")
@@ -153,7 +154,7 @@ def test_missing_or_broken_image_names_the_image(tmp_path: Path) -> None:
 
 
 def test_unreadable_yaml_and_missing_file(tmp_path: Path) -> None:
-    with pytest.raises(ConfigError, match="cannot read map file"):
+    with pytest.raises(ConfigError, match="map file not found"):
         load_map(tmp_path / "missing.yaml")
     path = write_map(tmp_path, "image: [unclosed\n")
     with pytest.raises(ConfigError, match="invalid YAML"):

@@ -140,3 +140,25 @@ def test_geometry_occupancy_map_is_the_navigation_class() -> None:
     assert grid.data[row, col] == 100
     col, row = grid.world_to_cell(3.0, 1.0)
     assert grid.data[row, col] == 0
+
+
+@pytest.mark.parametrize("goal, words", [("[6, 2]", "inside a wall"),
+                                         ("[40, 2]", "outside the map")])
+def test_a_goal_the_robot_cannot_reach_is_refused_at_load_with_file_and_line(
+        tmp_path: Path, goal: str, words: str) -> None:
+    path = tmp_path / "scenario.yaml"
+    path.write_text(GOOD.replace("goals: [door]", f"goals:\n  - door\n  - {goal}"))
+    with pytest.raises(ConfigError, match=words) as info:
+        World.from_scenario(load_scenario(path))
+    assert (info.value.file, info.value.line, info.value.key) == (str(path), 16, "goals[1]")
+
+
+def test_cogarch_sim_refuses_a_goal_inside_a_wall_before_it_runs(tmp_path: Path, capsys) -> None:
+    from cogarch.cli import main
+
+    path = tmp_path / "scenario.yaml"
+    path.write_text(GOOD.replace("goals: [door]", "goals: [[6, 2]]"))
+    assert main(["sim", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}:14: goals[0]: goal 'goal_0' at (6.00, 2.00) is inside a wall" in err
+    assert not (tmp_path / "out").exists()

@@ -11,6 +11,7 @@ import yaml
 
 from cogarch.components import Component
 from cogarch.errors import ConfigError, closest
+from cogarch.user_files import read_text
 
 #: Keys every shop entry has in the SciRoc data hub, and the type each must have.
 SHOP_KEYS: dict[str, type | tuple[type, ...]] = {
@@ -79,10 +80,7 @@ class DataHub:
         if path.suffix not in (".json", ".yaml", ".yml"):
             raise ConfigError(f"unknown shop list format '{path.suffix}'; expected .json, "
                               ".yaml or .yml", file=source)
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise ConfigError(f"cannot read the shop list: {exc.strerror}", file=source) from None
+        text = read_text(path, "shop list")
         if path.suffix == ".json":
             try:
                 data = json.loads(text)

@@ -168,10 +168,10 @@ def _run_report(args: argparse.Namespace) -> int:
     from cogarch.errors import ConfigError
 
     path = Path(args.results)
+    from cogarch.user_files import read_text
+
     try:
-        results = json.loads(path.read_text())
-    except OSError as exc:
-        raise ConfigError(f"cannot read file: {exc.strerror or exc}", file=str(path)) from None
+        results = json.loads(read_text(path, "results file"))
     except json.JSONDecodeError as exc:
         raise ConfigError(f"invalid JSON: {exc.msg}", file=str(path), line=exc.lineno) from None
     if not isinstance(results, dict) or not isinstance(results.get("experiments"), dict):

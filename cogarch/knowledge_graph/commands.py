@@ -16,16 +16,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     from cogarch.errors import ConfigError
     from cogarch.knowledge_graph import export
+    from cogarch.user_files import check_writable, write_text
 
-    graph = export.load_json(args.graph_json)
     out = Path(args.out)
+    if out.suffix not in (".dot", ".png", ".json"):
+        raise ConfigError("expected an output file ending in .dot, .png or .json", key="--out")
+    check_writable(out)
+    graph = export.load_json(args.graph_json)
     if out.suffix == ".dot":
-        out.write_text(export.to_dot(graph))
+        write_text(out, export.to_dot(graph))
     elif out.suffix == ".png":
         export.draw_png(graph, out)
-    elif out.suffix == ".json":
-        export.save_json(graph, out)
     else:
-        raise ConfigError("expected an output file ending in .dot, .png or .json", key="--out")
+        export.save_json(graph, out)
     print(f"wrote {out}")
     return 0

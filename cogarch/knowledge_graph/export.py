@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import json
 from pathlib import Path
 from typing import Any
@@ -9,6 +10,7 @@ from typing import Any
 from cogarch.errors import ConfigError
 from cogarch.knowledge_graph.graph import KnowledgeGraph
 from cogarch.knowledge_graph.transforms import Transform
+from cogarch.user_files import read_text, write_bytes, write_text
 
 FORMAT_VERSION = 1
 
@@ -66,12 +68,12 @@ def from_json(data: dict[str, Any], source: str = "<json>") -> KnowledgeGraph:
 
 
 def save_json(graph: KnowledgeGraph, path: str | Path) -> None:
-    Path(path).write_text(json.dumps(to_json(graph), indent=2))
+    write_text(path, json.dumps(to_json(graph), indent=2), "graph JSON file")
 
 
 def load_json(path: str | Path) -> KnowledgeGraph:
     try:
-        data = json.loads(Path(path).read_text())
+        data = json.loads(read_text(path, "graph JSON file"))
     except json.JSONDecodeError as exc:
         raise ConfigError(f"invalid JSON: {exc.msg}", file=str(path), line=exc.lineno) from None
     return from_json(data, str(path))
@@ -140,5 +142,7 @@ def draw_png(graph: KnowledgeGraph, path: str | Path, title: str | None = None) 
     ax.set_title(title or "knowledge graph")
     ax.axis("off")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    write_bytes(path, buffer.getvalue(), "PNG file")
     plt.close(fig)

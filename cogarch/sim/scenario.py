@@ -120,8 +120,8 @@ class Scenario:
         seed: the default seed.
         rate_hz: the simulator component's rate.
         duration: a suggested run length (s) for experiments, or None.
-        locations: "robot" or a person id -> (key path, line) of its start pose in the file,
-            for errors found when the world is built.
+        locations: "robot", a person id or "goals[i]" -> (key path, line) of its pose in the
+            file, for errors found when the world is built.
     """
 
     name: str
@@ -220,6 +220,7 @@ def _read(root: Located, path: Path | None) -> Scenario:
     goals_node = doc.get("goals", None)
     if goals_node is not None:
         for i, item in enumerate(goals_node.items()):
+            locations[f"goals[{i}]"] = (item.path, item.line)
             if isinstance(item.value, str):
                 if item.value not in waypoints:
                     raise item.error(f"unknown waypoint '{item.value}'; known: "

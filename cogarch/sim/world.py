@@ -306,6 +306,20 @@ class World:
             key, line = where.get("robot", ("robot.start", None))
             raise ConfigError(f"the robot starts inside a wall at ({self.robot.x:.2f}, "
                               f"{self.robot.y:.2f})", file=source, line=line, key=key)
+        rows, cols = plan.occupied.shape
+        (x0, y0), res = plan.origin, plan.resolution
+        x1, y1 = x0 + cols * res, y0 + rows * res
+        for i, goal in enumerate(self.scenario.goals):
+            key, line = where.get(f"goals[{i}]", (f"goals[{i}]", None))
+            x, y = goal.pose[0], goal.pose[1]
+            if not (x0 <= x < x1 and y0 <= y < y1):
+                raise ConfigError(f"goal '{goal.name}' at ({x:.2f}, {y:.2f}) is outside the map "
+                                  f"(x {x0:g} .. {x1:g}, y {y0:g} .. {y1:g})", file=source,
+                                  line=line, key=key)
+            if plan.clearance_at(x, y) < 0.5 * self.robot.radius:
+                raise ConfigError(f"goal '{goal.name}' at ({x:.2f}, {y:.2f}) is inside a wall "
+                                  "(the robot cannot stand there)", file=source, line=line,
+                                  key=key)
         for i, person in enumerate(self.people):
             if self.plan(person.floor).clearance_at(person.x, person.y) < 0.5 * person.radius:
                 key, line = where.get(person.id, (f"people[{i}].position", None))
@@ -465,9 +479,7 @@ def _build_floor_plan(scenario: Scenario) -> tuple[FloorPlan, OccupancyMap | Non
         from cogarch.tier4_skills.navigation.occupancy_map import load_map
 
         source_map = load_map(spec.file)
-        if abs(source_map.origin[2]) > 1e-9:
-            raise ConfigError("the simulator needs a map origin with yaw 0, got "
-                              f"{source_map.origin[2]}", file=str(spec.file), key="origin")
+        source_map.require_axis_aligned("the simulator")
         # Unknown cells are solid: the robot must not drive off the mapped area.
         plan = FloorPlan((source_map.data < 0) | (source_map.data >= 50), source_map.resolution,
                          source_map.origin[:2])

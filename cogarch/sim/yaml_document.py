@@ -10,6 +10,7 @@ from typing import Any
 import yaml
 
 from cogarch.errors import ConfigError, closest
+from cogarch.user_files import read_text
 
 _REQUIRED = object()
 
@@ -149,14 +150,10 @@ def load_yaml(path: str | Path) -> Located:
     """Read a YAML file into Located values.
 
     Raises:
-        ConfigError: unreadable file or invalid YAML (with the line of the problem).
+        ConfigError: missing, unreadable or binary file, or invalid YAML (with the line of
+            the problem).
     """
-    file = str(path)
-    try:
-        text = Path(path).read_text()
-    except OSError as exc:
-        raise ConfigError(f"cannot read file: {exc.strerror or exc}", file=file) from None
-    return parse_yaml(text, file)
+    return parse_yaml(read_text(path, "YAML file"), str(path))
 
 
 def parse_yaml(text: str, file: str | None = None) -> Located:

@@ -22,14 +22,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     from cogarch.tier1_fsm import introspection
     from cogarch.tier1_fsm.mission_loader import load_mission
+    from cogarch.user_files import check_writable, write_text
 
+    if args.out:
+        check_writable(args.out)
     mission = _python_mission(args.mission) if _names_python(args.mission) \
         else load_mission(args.mission)
     render = {"tree": introspection.render_tree, "mermaid": introspection.to_mermaid,
               "dot": introspection.to_dot}[args.format]
     text = render(mission)
     if args.out:
-        Path(args.out).write_text(text if text.endswith("\n") else text + "\n")
+        write_text(args.out, text if text.endswith("\n") else text + "\n")
         print(f"wrote {args.out}")
     else:
         print(text.rstrip("\n"))

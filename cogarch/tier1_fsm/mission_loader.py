@@ -109,11 +109,10 @@ def load_mission(path: str | Path, *, domain: DomainSignature | None = None) -> 
         ConfigError: bad YAML, an unknown key, state, predicate or action, a transition to
             nowhere, a bad duration; each names the file, line and key path.
     """
+    from cogarch.user_files import read_text
+
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ConfigError(f"cannot read mission: {exc.strerror}", file=str(path)) from None
+    text = read_text(path, "mission file")
     return parse_mission(text, file=str(path), base_dir=path.parent, domain=domain)
 
 

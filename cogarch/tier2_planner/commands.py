@@ -98,6 +98,10 @@ def _execute(args: argparse.Namespace) -> int:
                           key="--failure-rate")
     if args.stddev < 0:
         raise ConfigError(f"expected a spread >= 0, got {args.stddev}", key="--stddev")
+    from cogarch.user_files import check_writable, write_text
+
+    if args.trace:
+        check_writable(args.trace, "trace file")  # before the run, not after it
     domain, kb, planner = _load(args)
 
     def show(record: dict) -> None:
@@ -121,8 +125,7 @@ def _execute(args: argparse.Namespace) -> int:
                         failure_rate=args.failure_rate, stddev=args.stddev, seed=args.seed)
     reached = executive.status is ExecutiveStatus.SUCCEEDED and kb.goals_hold()
     if args.trace:
-        with open(args.trace, "w") as out:
-            out.write(executive.trace_json())
+        write_text(args.trace, executive.trace_json(), "trace file")
     if args.json:
         print(json.dumps({"status": executive.status.value, "reason": executive.outcome_reason,
                           "goals_hold": reached, "replans": executive.replans,

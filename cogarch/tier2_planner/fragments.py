@@ -67,12 +67,9 @@ def load_domain_string(text: str, source: str = "<string>") -> Domain:
 
 
 def _read(path: Path) -> str:
-    try:
-        return path.read_text()
-    except FileNotFoundError:
-        raise ConfigError("PDDL file not found", file=str(path)) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"cannot read PDDL file: {exc}", file=str(path)) from None
+    from cogarch.user_files import read_text
+
+    return read_text(path, "PDDL file")
 
 
 # ====================================================================================== parse

@@ -467,8 +467,8 @@ class KnowledgeBase:
                 does not allow (naming the file and line).
         """
         from cogarch.tier2_planner.problem_files import read_problem
-        read_problem(self, Path(path).read_text() if Path(path).is_file() else
-                     _missing(path), str(path), replace)
+        from cogarch.user_files import read_text
+        read_problem(self, read_text(path, "PDDL problem file"), str(path), replace)
 
     def load_problem_string(self, text: str, source: str = "<problem>",
                             replace: bool = True) -> None:
@@ -484,7 +484,4 @@ class KnowledgeBase:
         from cogarch.tier2_planner.problem_files import write_problem
         return write_problem(self)
 
-
-def _missing(path: str | Path) -> str:
-    raise ConfigError("PDDL problem file not found", file=str(path))
 

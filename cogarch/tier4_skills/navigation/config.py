@@ -28,6 +28,7 @@ from cogarch.tier4_skills.navigation.recoveries import (
     RecoverySequence,
     Spin,
 )
+from cogarch.user_files import read_text
 
 #: The parameter file shipped with the package.
 DEFAULT_CONFIG_PATH = Path(__file__).with_name("navigation.yaml")
@@ -196,6 +197,8 @@ class NavigationConfig:
             try:
                 layer = layer_class(layer_name, **kwargs)
             except ConfigError as exc:
+                if exc.file:  # about another file (the map), not these parameters
+                    raise
                 raise ConfigError(exc.message, file=self.source,
                                   line=self.lines.get(f"{name}.{exc.key}"),
                                   key=f"{name}.{exc.key}" if exc.key else f"{name}.{layer_name}"
@@ -251,11 +254,7 @@ def load_config(path: str | Path | None = None) -> NavigationConfig:
     if path is None:
         return default_config()
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ConfigError(f"cannot read navigation parameters: {exc.strerror or exc}",
-                          file=str(path)) from None
+    text = read_text(path, "navigation parameters file")
     data, lines = _parse(text, str(path))
     return NavigationConfig.from_dict(data or {}, source=str(path), lines=lines)
 

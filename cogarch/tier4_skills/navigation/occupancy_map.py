@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -12,6 +12,7 @@ import numpy as np
 import yaml
 
 from cogarch.errors import ConfigError, InputWarning, closest
+from cogarch.user_files import read_text
 
 #: Occupancy values, as in nav_msgs/OccupancyGrid.
 UNKNOWN = -1
@@ -35,12 +36,14 @@ class OccupancyMap:
         resolution: metres per cell.
         origin: (x, y, yaw) of the lower-left corner of cell (0, 0) in the map frame.
         source: the file the map came from, for messages.
+        key_lines: line of each key in ``source``, for messages.
     """
 
     data: np.ndarray
     resolution: float
     origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
     source: str = "<array>"
+    key_lines: dict[str, int] = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         self.data = np.asarray(self.data, dtype=np.int8)
@@ -83,6 +86,20 @@ class OccupancyMap:
             lx, ly = c * lx - s * ly, s * lx + c * ly
         return self.origin[0] + lx, self.origin[1] + ly
 
+    def require_axis_aligned(self, user: str) -> None:
+        """Refuse a map whose origin is turned (yaw != 0), naming the map file and line.
+
+        Nav2's costmap_2d does not rotate maps either (it ignores the yaw); cogarch's costmap
+        and simulator say so instead of drawing the map in the wrong place.
+
+        Raises:
+            ConfigError: the origin's yaw is not 0.
+        """
+        if abs(self.origin[2]) > 1e-9:
+            raise ConfigError(f"origin yaw is {self.origin[2]:g} rad, but {user} needs a map "
+                              "drawn along the map frame (yaw 0); rotate the image instead",
+                              file=self.source, line=self.key_lines.get("origin"), key="origin")
+
     def counts(self) -> dict[str, int]:
         """Number of free, occupied (> 0) and unknown cells."""
         return {"free": int((self.data == FREE).sum()),
@@ -106,10 +123,7 @@ def load_map(yaml_path: str | Path) -> OccupancyMap:
             loads, as in map_server.
     """
     path = Path(yaml_path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ConfigError(f"cannot read map file: {exc.strerror or exc}", file=str(path)) from None
+    text = read_text(path, "map file")
     try:
         doc = yaml.safe_load(text)
         lines = _key_lines(text)
@@ -163,7 +177,7 @@ def load_map(yaml_path: str | Path) -> OccupancyMap:
                                  free_thresh=free, mode=mode)
     return OccupancyMap(data=data, resolution=resolution,
                         origin=(float(origin[0]), float(origin[1]), float(origin[2])),
-                        source=str(path))
+                        source=str(path), key_lines=lines)
 
 
 def occupancy_from_pixels(pixels: np.ndarray, alpha: np.ndarray | None = None, *,

@@ -48,9 +48,7 @@ class StaticLayer(Layer):
 
     def set_map(self, occupancy_map: OccupancyMap) -> None:
         """Use a (new) map; it is redrawn at the next update."""
-        if abs(occupancy_map.origin[2]) > 1e-9:
-            raise ConfigError("maps with a rotated origin (yaw != 0) are not supported by the "
-                              "costmap", file=occupancy_map.source, key="origin")
+        occupancy_map.require_axis_aligned("the costmap")
         self.map = occupancy_map
         self._costs = self.interpret(occupancy_map.data)
         self._dirty = True

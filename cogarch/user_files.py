@@ -1,0 +1,94 @@
+"""Reading and writing the files a user names: one clear error naming the file, never a traceback.
+
+Every loader reads through :func:`read_text` (a missing, unreadable or binary file is a
+ConfigError naming it), and every command that writes checks its output path with
+:func:`check_writable` before it starts work and writes with :func:`write_text`, which replaces
+the file in one step so a failure never leaves it half-written.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from cogarch.errors import ConfigError
+
+
+def read_text(path: str | Path, what: str = "file") -> str:
+    """The UTF-8 text of ``path``.
+
+    Args:
+        path: the file to read.
+        what: what the file is, for messages ("mission file", "map file").
+
+    Raises:
+        ConfigError: the file is missing, unreadable, a folder, or not UTF-8 text (with the
+            line of the first bad byte).
+    """
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise ConfigError(f"{what} not found", file=str(path)) from None
+    except IsADirectoryError:
+        raise ConfigError(f"expected a {what}, got a folder", file=str(path)) from None
+    except OSError as exc:
+        raise ConfigError(f"cannot read {what}: {exc.strerror or exc}", file=str(path)) from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise ConfigError(f"{what} is not UTF-8 text (byte 0x{data[exc.start]:02x}); is it a "
+                          f"binary file?", file=str(path), line=line) from None
+
+
+def check_writable(path: str | Path, what: str = "output file") -> Path:
+    """Fail now, before any work, if ``path`` cannot be written.
+
+    Raises:
+        ConfigError: the folder is missing or not writable, or ``path`` is a folder.
+    """
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise ConfigError(f"{what} is a folder; give a file name", file=str(path))
+    if not folder.is_dir():
+        raise ConfigError(f"cannot write the {what}: folder {folder} does not exist",
+                          file=str(path))
+    if not os.access(folder, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise ConfigError(f"cannot write the {what}: permission denied", file=str(path))
+    return path
+
+
+def write_text(path: str | Path, text: str, what: str = "output file") -> None:
+    """Write ``text`` to ``path`` in one step (a temporary file beside it, then a rename).
+
+    Raises:
+        ConfigError: the file cannot be written (see :func:`check_writable`).
+    """
+    write_bytes(path, text.encode("utf-8"), what)
+
+
+def write_bytes(path: str | Path, data: bytes, what: str = "output file") -> None:
+    """Like :func:`write_text` for bytes."""
+    path = check_writable(path, what)
+    try:
+        fd, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "wb") as out:
+                out.write(data)
+            os.chmod(temporary, 0o666 & ~_umask())  # mkstemp's 0600 is not what a user expects
+            os.replace(temporary, path)
+        except BaseException:
+            os.unlink(temporary)
+            raise
+    except OSError as exc:
+        raise ConfigError(f"cannot write the {what}: {exc.strerror or exc}",
+                          file=str(path)) from None
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
