@@ -12,6 +12,8 @@ import os
 import tempfile
 from pathlib import Path
 
+import yaml
+
 from cogarch.errors import ConfigError
 
 
@@ -41,6 +43,20 @@ def read_text(path: str | Path, what: str = "file") -> str:
         line = data.count(b"\n", 0, exc.start) + 1
         raise ConfigError(f"{what} is not UTF-8 text (byte 0x{data[exc.start]:02x}); is it a "
                           f"binary file?", file=str(path), line=line) from None
+
+
+def yaml_error(exc: yaml.YAMLError, text: str, file: str | None,
+               prefix: str = "invalid YAML") -> ConfigError:
+    """A PyYAML error as one line with the line it is on (PyYAML's own text spans lines)."""
+    if isinstance(exc, yaml.reader.ReaderError):  # a character YAML does not allow
+        character = exc.character if isinstance(exc.character, int) else ord(exc.character)
+        return ConfigError(f"{prefix}: unacceptable character #x{character:04x}: {exc.reason}",
+                           file=file, line=text.count("\n", 0, exc.position) + 1)
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    problem = getattr(exc, "problem", None) or getattr(exc, "context", None) \
+        or str(exc).splitlines()[0]
+    return ConfigError(f"{prefix}: {problem}", file=file,
+                       line=mark.line + 1 if mark is not None else None)
 
 
 def check_writable(path: str | Path, what: str = "output file") -> Path:

@@ -13,8 +13,19 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, settings
 
 _REPO = Path(__file__).resolve().parents[1]
+
+
+# Property-based tests: few examples in the quick suite, many in CI (.ci/run sets
+# COGARCH_HYPOTHESIS_PROFILE=ci). No deadline: the machine is shared, and speed is measured by
+# benchmarks, not by tests. derandomize keeps the quick suite deterministic; CI explores.
+settings.register_profile("quick", max_examples=25, deadline=None, derandomize=True,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("ci", max_examples=400, deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile(os.environ.get("COGARCH_HYPOTHESIS_PROFILE", "quick"))
 
 
 def _shared_data_dir() -> Path:

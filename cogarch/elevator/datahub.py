@@ -11,7 +11,7 @@ import yaml
 
 from cogarch.components import Component
 from cogarch.errors import ConfigError, closest
-from cogarch.user_files import read_text
+from cogarch.user_files import read_text, yaml_error
 
 #: Keys every shop entry has in the SciRoc data hub, and the type each must have.
 SHOP_KEYS: dict[str, type | tuple[type, ...]] = {
@@ -91,9 +91,7 @@ class DataHub:
             try:
                 data = yaml.safe_load(text)
             except yaml.YAMLError as exc:
-                mark = getattr(exc, "problem_mark", None)
-                raise ConfigError(f"invalid YAML: {getattr(exc, 'problem', exc)}", file=source,
-                                  line=mark.line + 1 if mark else None) from None
+                raise yaml_error(exc, text, source) from None
         return cls.from_data(data, source)
 
     @classmethod

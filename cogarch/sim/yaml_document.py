@@ -10,7 +10,7 @@ from typing import Any
 import yaml
 
 from cogarch.errors import ConfigError, closest
-from cogarch.user_files import read_text
+from cogarch.user_files import read_text, yaml_error
 
 _REQUIRED = object()
 
@@ -161,9 +161,7 @@ def parse_yaml(text: str, file: str | None = None) -> Located:
     try:
         root = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise ConfigError(f"invalid YAML: {getattr(exc, 'problem', None) or exc}", file=file,
-                          line=mark.line + 1 if mark else None) from None
+        raise yaml_error(exc, text, file) from None
     if root is None:
         return Located({}, 1, "", file)
     constructor = yaml.SafeLoader("")

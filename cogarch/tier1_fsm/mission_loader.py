@@ -122,10 +122,9 @@ def parse_mission(text: str, *, file: str | None = None, base_dir: Path | None =
     try:
         document = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise ConfigError(f"not valid YAML: {problem}", file=file,
-                          line=None if mark is None else mark.line + 1) from None
+        from cogarch.user_files import yaml_error
+
+        raise yaml_error(exc, text, file, "not valid YAML") from None
     reader = _Reader(file)
     if document is None:
         raise ConfigError("empty mission file; expected keys: " + ", ".join(MISSION_KEYS),

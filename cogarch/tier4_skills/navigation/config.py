@@ -28,7 +28,7 @@ from cogarch.tier4_skills.navigation.recoveries import (
     RecoverySequence,
     Spin,
 )
-from cogarch.user_files import read_text
+from cogarch.user_files import read_text, yaml_error
 
 #: The parameter file shipped with the package.
 DEFAULT_CONFIG_PATH = Path(__file__).with_name("navigation.yaml")
@@ -279,9 +279,7 @@ def _parse(text: str, source: str) -> tuple[Any, dict[str, int]]:
         data = yaml.safe_load(text)
         node = yaml.compose(text)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise ConfigError(f"invalid YAML: {getattr(exc, 'problem', exc)}", file=source,
-                          line=mark.line + 1 if mark else None) from None
+        raise yaml_error(exc, text, source) from None
     lines: dict[str, int] = {}
     _collect_lines(node, "", lines)
     return data, lines

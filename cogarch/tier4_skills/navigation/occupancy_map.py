@@ -12,7 +12,7 @@ import numpy as np
 import yaml
 
 from cogarch.errors import ConfigError, InputWarning, closest
-from cogarch.user_files import read_text
+from cogarch.user_files import read_text, yaml_error
 
 #: Occupancy values, as in nav_msgs/OccupancyGrid.
 UNKNOWN = -1
@@ -128,9 +128,7 @@ def load_map(yaml_path: str | Path) -> OccupancyMap:
         doc = yaml.safe_load(text)
         lines = _key_lines(text)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise ConfigError(f"invalid YAML: {getattr(exc, 'problem', exc)}", file=str(path),
-                          line=mark.line + 1 if mark else None) from None
+        raise yaml_error(exc, text, str(path)) from None
     if not isinstance(doc, dict):
         raise ConfigError("a map file must be a mapping with keys " + ", ".join(_REQUIRED_KEYS),
                           file=str(path))
@@ -226,7 +224,8 @@ def _read_image(image_path: Path, bad: Any) -> tuple[np.ndarray, np.ndarray | No
                     else np.asarray(image)
     except FileNotFoundError:
         raise bad("image", f"image file not found: {image_path}") from None
-    except (UnidentifiedImageError, OSError) as exc:
+    except (UnidentifiedImageError, OSError, ValueError, SyntaxError, EOFError,
+            Image.DecompressionBombError) as exc:  # what Pillow's decoders raise on a bad file
         raise bad("image", f"cannot read image {image_path}: {exc}") from None
     if pixels.ndim != 2 or pixels.size == 0:
         raise bad("image", f"image {image_path} has no pixels")
