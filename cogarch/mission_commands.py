@@ -32,6 +32,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from cogarch.mission_runner import main_mission
+    from cogarch.user_files import check_output_folder
 
+    if args.out:
+        check_output_folder(args.out)  # before the run, not after it
     return main_mission(args.mission, args.scenario, args.seed, args.out, args.time_limit,
                         args.robot, args.problem, args.quiet)

@@ -77,6 +77,39 @@ def check_writable(path: str | Path, what: str = "output file") -> Path:
     return path
 
 
+def check_output_folder(path: str | Path, what: str = "output folder") -> Path:
+    """Fail now, before any work, if the folder ``path`` cannot be created or written into.
+    Leaves nothing behind: folders made to find out are removed again (the command makes them
+    when it writes).
+
+    Raises:
+        ConfigError: a file is in the way, or the folder cannot be created or written into.
+    """
+    path = Path(path)
+    made: list[Path] = []
+    probe = path
+    while not probe.exists() and probe != probe.parent:
+        made.append(probe)
+        probe = probe.parent
+    if not probe.is_dir():
+        raise ConfigError(f"cannot use it as the {what}: {probe} is a file", file=str(path))
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        fd, written = tempfile.mkstemp(dir=path, prefix=".cogarch-probe-")
+        os.close(fd)
+        os.unlink(written)
+    except OSError as exc:
+        raise ConfigError(f"cannot write the {what}: {exc.strerror or exc}",
+                          file=str(path)) from None
+    finally:
+        for folder in made:  # deepest first
+            try:
+                folder.rmdir()
+            except OSError:
+                pass
+    return path
+
+
 def write_text(path: str | Path, text: str, what: str = "output file") -> None:
     """Write ``text`` to ``path`` in one step (a temporary file beside it, then a rename).
 

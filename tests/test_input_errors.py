@@ -78,3 +78,20 @@ def test_outputs_are_written_whole_with_the_users_permissions(tmp_path: Path) ->
     assert out.read_text().startswith("digraph")
     assert out.stat().st_mode & 0o044  # readable by others, as with open(); not mkstemp's 0600
     assert [p.name for p in tmp_path.iterdir()] == ["mission.dot"]  # no temporary left
+
+
+@pytest.mark.parametrize("argv", [
+    ["sim", str(REPO / "examples" / "scenarios" / "corridor_walker.yaml"), "--out", "{out}"],
+    ["mission", MISSION, "--scenario", SCENARIO, "--out", "{out}"],
+    ["run", str(REPO / "examples" / "elevator_challenge"), "--out", "{out}"],
+    ["experiment", "paper", "--exp", "1", "--seeds", "1", "--out", "{out}"],
+    ["costmap", str(REPO / "tests" / "data" / "maps" / "house.yaml"), "--out", "{out}/c.png"],
+], ids=["sim", "mission", "run", "experiment", "costmap"])
+def test_an_output_folder_that_cannot_be_made_is_refused_before_the_run(tmp_path: Path, capsys,
+                                                                        argv) -> None:
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    out = blocker / "results"
+    assert main([a.format(out=out) for a in argv]) == 2
+    assert f"{blocker} is a file" in one_error_line(capsys)
+    assert [p.name for p in tmp_path.iterdir()] == ["a_file"]

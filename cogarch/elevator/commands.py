@@ -25,6 +25,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from cogarch.elevator.run import main_run
+    from cogarch.user_files import check_output_folder
 
+    if args.out:
+        check_output_folder(args.out)  # before the run, not after it
     return main_run(args.challenge, args.seed, args.out, tuple(args.fault), quiet=args.quiet,
                     split=args.split)

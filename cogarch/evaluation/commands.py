@@ -128,6 +128,9 @@ def _run_paper(args: argparse.Namespace) -> int:
         raise ConfigError("--ray-address needs --backend ray", key="--ray-address")
     if args.backend == "ray":
         _require_ray()
+    from cogarch.user_files import check_output_folder
+
+    check_output_folder(args.out)  # before the runs, not after them
     jobs = args.jobs or ex.default_jobs()
     tasks = ex.tasks_for(chosen)
     where = (f"on Ray, {jobs} at a time" if args.backend == "ray"
@@ -195,6 +198,9 @@ def write_outputs(results: dict[str, Any], out: Path) -> list[Path]:
     """results.json, table.md and one path plot per experiment."""
     from cogarch.evaluation.report import markdown_report
 
+    from cogarch.user_files import check_output_folder
+
+    check_output_folder(out)
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "results.json", out / "table.md"]
     # Scenario paths are stored relative to the results file, so a results directory that is
@@ -280,9 +286,11 @@ def _run_sim(args: argparse.Namespace) -> int:
         index = args.experiments or spec.scenario.parent / "experiments.yaml"
         print(f"cogarch sim: the settings of experiment '{spec.name}' in {index}",
               file=sys.stderr)
+    from cogarch.user_files import check_output_folder
+
+    out = check_output_folder(args.out)  # before the run, not after it
     outcome = ex.run_once(task)
     ex.print_progress(1, 1, outcome)
-    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     metrics = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
                for k, v in outcome.metrics.items()}

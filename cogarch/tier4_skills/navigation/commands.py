@@ -37,6 +37,11 @@ def _run(args: argparse.Namespace) -> int:
     from cogarch.tier4_skills.navigation.social_layer import SocialLayer
     from cogarch.observations import MOODS
 
+    from cogarch.user_files import check_output_folder, check_writable
+
+    if Path(args.out).is_dir():
+        check_writable(args.out, "output PNG")  # names the folder given as the PNG
+    check_output_folder(Path(args.out).parent)
     config = load_config(args.config) if args.config else default_config()
     mode = args.mode or config.social_mode
     if mode not in SOCIAL_MODES:
