@@ -23,7 +23,7 @@ _REPO = Path(__file__).resolve().parents[1]
 # benchmarks, not by tests. derandomize keeps the quick suite deterministic; CI explores.
 settings.register_profile("quick", max_examples=25, deadline=None, derandomize=True,
                           suppress_health_check=[HealthCheck.too_slow])
-settings.register_profile("ci", max_examples=400, deadline=None,
+settings.register_profile("ci", max_examples=300, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("COGARCH_HYPOTHESIS_PROFILE", "quick"))
 

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import io
 import json
+import math
 from pathlib import Path
 from typing import Any
 
-from cogarch.errors import ConfigError
+from cogarch.errors import CogarchError, ConfigError
 from cogarch.knowledge_graph.graph import KnowledgeGraph
 from cogarch.knowledge_graph.transforms import Transform
 from cogarch.user_files import read_text, write_bytes, write_text
@@ -39,32 +40,69 @@ def to_json(graph: KnowledgeGraph) -> dict[str, Any]:
     }
 
 
-def from_json(data: dict[str, Any], source: str = "<json>") -> KnowledgeGraph:
+def from_json(data: Any, source: str = "<json>") -> KnowledgeGraph:
     """Rebuild a graph written by :func:`to_json`.
 
     Raises:
         ConfigError: a missing key or a wrong format, naming the entry.
     """
-    if data.get("format") != "cogarch-knowledge-graph":
+    if not isinstance(data, dict) or data.get("format") != "cogarch-knowledge-graph":
         raise ConfigError("not a cogarch knowledge graph (expected format "
                           "'cogarch-knowledge-graph')", file=source, key="format")
-    graph = KnowledgeGraph()
+    sections: dict[str, list[dict[str, Any]]] = {}
     for section, required in (("nodes", ("id", "type")), ("arcs", ("source", "target", "label")),
                               ("transforms", ("parent", "child", "translation", "rotation"))):
-        for index, entry in enumerate(data.get(section, [])):
+        entries = data.get(section, [])
+        if not isinstance(entries, list):
+            raise ConfigError(f"expected a list, got {type(entries).__name__}", file=source,
+                              key=section)
+        for index, entry in enumerate(entries):
+            where = f"{section}[{index}]"
+            if not isinstance(entry, dict):
+                raise ConfigError(f"expected a mapping, got {type(entry).__name__}",
+                                  file=source, key=where)
             missing = [k for k in required if k not in entry]
             if missing:
-                raise ConfigError(f"missing {', '.join(missing)}", file=source,
-                                  key=f"{section}[{index}]")
-    for entry in data.get("nodes", []):
-        attrs = {k: v for k, v in entry.items() if k not in ("id", "type")}
-        graph.add_node(entry["id"], entry["type"], **attrs)
-    for entry in data.get("transforms", []):
-        graph.set_transform(entry["parent"], entry["child"], Transform.from_dict(entry),
-                            entry.get("stamp"))
-    for entry in data.get("arcs", []):
-        graph.add_arc(entry["source"], entry["target"], entry["label"])
+                raise ConfigError(f"missing {', '.join(missing)}", file=source, key=where)
+            for key in required:
+                if key not in ("translation", "rotation") and not isinstance(entry[key], str):
+                    raise ConfigError(f"expected a name, got {entry[key]!r}", file=source,
+                                      key=f"{where}.{key}")
+        sections[section] = entries
+    graph = KnowledgeGraph()
+    for section, add in (("nodes", _add_node), ("transforms", _add_transform),
+                         ("arcs", _add_arc)):
+        for index, entry in enumerate(sections[section]):
+            try:
+                add(graph, entry)
+            except (CogarchError, ValueError, TypeError, KeyError) as exc:
+                message = exc.message if isinstance(exc, ConfigError) else str(exc)
+                raise ConfigError(message, file=source, key=f"{section}[{index}]") from None
     return graph
+
+
+def _add_node(graph: KnowledgeGraph, entry: dict[str, Any]) -> None:
+    graph.add_node(entry["id"], entry["type"],
+                   **{k: v for k, v in entry.items() if k not in ("id", "type")})
+
+
+def _add_transform(graph: KnowledgeGraph, entry: dict[str, Any]) -> None:
+    for key, size in (("translation", 3), ("rotation", 4)):
+        value = entry[key]
+        if (not isinstance(value, list) or len(value) != size
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                           and math.isfinite(v) for v in value)):
+            raise ValueError(f"{key} must be a list of {size} numbers, got {value!r}")
+    if not any(entry["rotation"]):
+        raise ValueError("rotation must be a unit quaternion, got all zeros")
+    stamp = entry.get("stamp")
+    if stamp is not None and (isinstance(stamp, bool) or not isinstance(stamp, (int, float))):
+        raise ValueError(f"stamp must be a number or null, got {stamp!r}")
+    graph.set_transform(entry["parent"], entry["child"], Transform.from_dict(entry), stamp)
+
+
+def _add_arc(graph: KnowledgeGraph, entry: dict[str, Any]) -> None:
+    graph.add_arc(entry["source"], entry["target"], entry["label"])
 
 
 def save_json(graph: KnowledgeGraph, path: str | Path) -> None:
