@@ -1,9 +1,10 @@
 """Reading and writing the files a user names: one clear error naming the file, never a traceback.
 
 Every loader reads through :func:`read_text` (a missing, unreadable or binary file is a
-ConfigError naming it), and every command that writes checks its output path with
-:func:`check_writable` before it starts work and writes with :func:`write_text`, which replaces
-the file in one step so a failure never leaves it half-written.
+ConfigError naming it) and reports YAML syntax with :func:`yaml_error` (one line, with its line).
+Every command that writes checks its output file (:func:`check_writable`) or folder
+(:func:`check_output_folder`) before it starts work, and writes with :func:`write_text`, which
+replaces the file in one step so a failure never leaves it half-written.
 """
 
 from __future__ import annotations
