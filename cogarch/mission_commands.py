@@ -46,7 +46,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     from cogarch.mission_runner import main_mission
     from cogarch.ros.options import ros_options
+    from cogarch.user_files import check_output_folder
 
+    if args.out:
+        check_output_folder(args.out)  # before the run, not after it
     return main_mission(args.mission, args.scenario, args.seed, args.out, args.time_limit,
                         args.robot, args.problem, args.quiet, navigation=args.navigation,
                         max_replans=args.max_replans, gif=args.gif, ros=ros_options(args))

@@ -10,7 +10,6 @@ from cogarch.errors import ConfigError
 from cogarch.sim.scenario import load_scenario, parse_scenario
 from cogarch.sim.world import World
 
-from conftest import MAPS
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "scenarios"
 
@@ -110,16 +109,19 @@ def test_floors_must_be_served_by_the_elevator(tmp_path: Path) -> None:
     assert err.key == "people[0].floor" and "floor 4" in str(err)
 
 
-def test_ros_map_file_scenario(tmp_path: Path) -> None:
-    path = tmp_path / "depot.yaml"
-    path.write_text(f"map:\n  file: {MAPS / 'depot.yaml'}\nrobot:\n  start: [5.0, 5.0, 0.0]\n")
+@pytest.mark.parametrize("where, name", [("project", "maps/warehouse.yaml"),
+                                         ("shared", "maps/depot.yaml")])
+def test_ros_map_file_scenario(corpus, where, name, tmp_path: Path) -> None:
+    map_file = corpus(where) / name
+    path = tmp_path / "scenario.yaml"
+    path.write_text(f"map:\n  file: {map_file}\nrobot:\n  start: [5.0, 5.0, 0.0]\n")
     world = World.from_scenario(load_scenario(path))
-    assert world.occupancy_map.source.endswith("depot.yaml")
+    assert world.occupancy_map.source == str(map_file)
     assert world.floor_plan.resolution == 0.05
     scan = world.laser_scan()
     assert (scan.ranges < 10.0).any()
     furnished = tmp_path / "furnished.yaml"
-    furnished.write_text(f"map:\n  file: {MAPS / 'depot.yaml'}\n  boxes: [[6, 6, 7, 7]]\n"
+    furnished.write_text(f"map:\n  file: {map_file}\n  boxes: [[6, 6, 7, 7]]\n"
                          "robot:\n  start: [5.0, 5.0, 0.0]\n")
     grid = World.from_scenario(load_scenario(furnished)).occupancy_map
     col, row = grid.world_to_cell(6.5, 6.5)
@@ -138,3 +140,25 @@ def test_geometry_occupancy_map_is_the_navigation_class() -> None:
     assert grid.data[row, col] == 100
     col, row = grid.world_to_cell(3.0, 1.0)
     assert grid.data[row, col] == 0
+
+
+@pytest.mark.parametrize("goal, words", [("[6, 2]", "inside a wall"),
+                                         ("[40, 2]", "outside the map")])
+def test_a_goal_the_robot_cannot_reach_is_refused_at_load_with_file_and_line(
+        tmp_path: Path, goal: str, words: str) -> None:
+    path = tmp_path / "scenario.yaml"
+    path.write_text(GOOD.replace("goals: [door]", f"goals:\n  - door\n  - {goal}"))
+    with pytest.raises(ConfigError, match=words) as info:
+        World.from_scenario(load_scenario(path))
+    assert (info.value.file, info.value.line, info.value.key) == (str(path), 16, "goals[1]")
+
+
+def test_cogarch_sim_refuses_a_goal_inside_a_wall_before_it_runs(tmp_path: Path, capsys) -> None:
+    from cogarch.cli import main
+
+    path = tmp_path / "scenario.yaml"
+    path.write_text(GOOD.replace("goals: [door]", "goals: [[6, 2]]"))
+    assert main(["sim", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}:14: goals[0]: goal 'goal_0' at (6.00, 2.00) is inside a wall" in err
+    assert not (tmp_path / "out").exists()

@@ -134,6 +134,9 @@ def _run_paper(args: argparse.Namespace) -> int:
         raise ConfigError("--ray-address needs --backend ray", key="--ray-address")
     if args.backend == "ray":
         _require_ray()
+    from cogarch.user_files import check_output_folder
+
+    check_output_folder(args.out)  # before the runs, not after them
     jobs = args.jobs or ex.default_jobs()
     tasks = ex.tasks_for(chosen)
     if args.record is not None:
@@ -179,10 +182,10 @@ def _run_report(args: argparse.Namespace) -> int:
     from cogarch.errors import ConfigError
 
     path = Path(args.results)
+    from cogarch.user_files import read_text
+
     try:
-        results = json.loads(path.read_text())
-    except OSError as exc:
-        raise ConfigError(f"cannot read file: {exc.strerror or exc}", file=str(path)) from None
+        results = json.loads(read_text(path, "results file"))
     except json.JSONDecodeError as exc:
         raise ConfigError(f"invalid JSON: {exc.msg}", file=str(path), line=exc.lineno) from None
     if not isinstance(results, dict) or not isinstance(results.get("experiments"), dict):
@@ -210,7 +213,9 @@ def write_outputs(results: dict[str, Any], out: Path) -> list[Path]:
     """
     from cogarch.evaluation.findings import all_findings
     from cogarch.evaluation.report import markdown_report, paper_comparison
+    from cogarch.user_files import check_output_folder
 
+    check_output_folder(out)
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "results.json", out / "table.md"]
     for experiment in results["experiments"].values():
@@ -335,11 +340,12 @@ def _run_sim(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
     from cogarch.ros.options import ros_options
+    from cogarch.user_files import check_output_folder
 
     task = replace(task, ros=ros_options(args))
+    out = check_output_folder(args.out)  # before the run, not after it
     outcome = ex.run_once(task)
     ex.print_progress(1, 1, outcome)
-    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     metrics = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
                for k, v in outcome.metrics.items()}

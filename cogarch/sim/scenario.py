@@ -16,7 +16,7 @@ from cogarch.sim.people import BEHAVIOURS, SocialForceParams
 from cogarch.sim.people_sensor import PeopleSensorSpec
 from cogarch.sim.robot import RobotSpec
 from cogarch.sim.yaml_document import Located, Section, load_yaml, parse_yaml
-from cogarch.tier4_skills.people.observations import MOODS
+from cogarch.observations import MOODS
 
 Pose = tuple[float, float, float]
 
@@ -124,8 +124,8 @@ class Scenario:
         seed: the default seed.
         rate_hz: the simulator component's rate.
         duration: a suggested run length (s) for experiments, or None.
-        locations: "robot" or a person id -> (key path, line) of its start pose in the file,
-            for errors found when the world is built.
+        locations: "robot", a person id or "goals[i]" -> (key path, line) of its pose in the
+            file, for errors found when the world is built.
     """
 
     name: str
@@ -226,6 +226,7 @@ def _read(root: Located, path: Path | None) -> Scenario:
     goals_node = doc.get("goals", None)
     if goals_node is not None:
         for i, item in enumerate(goals_node.items()):
+            locations[f"goals[{i}]"] = (item.path, item.line)
             if isinstance(item.value, str):
                 if item.value not in waypoints:
                     raise item.error(f"unknown waypoint '{item.value}'; known: "

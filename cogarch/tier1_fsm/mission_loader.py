@@ -113,11 +113,10 @@ def load_mission(path: str | Path, *, domain: DomainSignature | None = None) -> 
         ConfigError: bad YAML, an unknown key, state, predicate or action, a transition to
             nowhere, a bad duration; each names the file, line and key path.
     """
+    from cogarch.user_files import read_text
+
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ConfigError(f"cannot read mission: {exc.strerror}", file=str(path)) from None
+    text = read_text(path, "mission file")
     return parse_mission(text, file=str(path), base_dir=path.parent, domain=domain)
 
 
@@ -127,10 +126,9 @@ def parse_mission(text: str, *, file: str | None = None, base_dir: Path | None =
     try:
         document = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise ConfigError(f"not valid YAML: {problem}", file=file,
-                          line=None if mark is None else mark.line + 1) from None
+        from cogarch.user_files import yaml_error
+
+        raise yaml_error(exc, text, file, "not valid YAML") from None
     reader = _Reader(file)
     if document is None:
         raise ConfigError("empty mission file; expected keys: " + ", ".join(MISSION_KEYS),

@@ -28,6 +28,7 @@ from cogarch.tier4_skills.navigation.recoveries import (
     RecoverySequence,
     Spin,
 )
+from cogarch.user_files import read_text, yaml_error
 
 #: The parameter file shipped with the package.
 DEFAULT_CONFIG_PATH = Path(__file__).with_name("navigation.yaml")
@@ -197,6 +198,8 @@ class NavigationConfig:
             try:
                 layer = layer_class(layer_name, **kwargs)
             except ConfigError as exc:
+                if exc.file:  # about another file (the map), not these parameters
+                    raise
                 raise ConfigError(exc.message, file=self.source,
                                   line=self.lines.get(f"{name}.{exc.key}"),
                                   key=f"{name}.{exc.key}" if exc.key else f"{name}.{layer_name}"
@@ -252,11 +255,7 @@ def load_config(path: str | Path | None = None) -> NavigationConfig:
     if path is None:
         return default_config()
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ConfigError(f"cannot read navigation parameters: {exc.strerror or exc}",
-                          file=str(path)) from None
+    text = read_text(path, "navigation parameters file")
     data, lines = _parse(text, str(path))
     return NavigationConfig.from_dict(data or {}, source=str(path), lines=lines)
 
@@ -281,9 +280,7 @@ def _parse(text: str, source: str) -> tuple[Any, dict[str, int]]:
         data = yaml.safe_load(text)
         node = yaml.compose(text)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise ConfigError(f"invalid YAML: {getattr(exc, 'problem', exc)}", file=source,
-                          line=mark.line + 1 if mark else None) from None
+        raise yaml_error(exc, text, source) from None
     lines: dict[str, int] = {}
     _collect_lines(node, "", lines)
     return data, lines

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+import warnings
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import yaml
 
-from cogarch.errors import ConfigError, closest
+from cogarch.errors import ConfigError, InputWarning, closest
+from cogarch.user_files import read_text, yaml_error
 
 #: Occupancy values, as in nav_msgs/OccupancyGrid.
 UNKNOWN = -1
@@ -34,12 +36,14 @@ class OccupancyMap:
         resolution: metres per cell.
         origin: (x, y, yaw) of the lower-left corner of cell (0, 0) in the map frame.
         source: the file the map came from, for messages.
+        key_lines: line of each key in ``source``, for messages.
     """
 
     data: np.ndarray
     resolution: float
     origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
     source: str = "<array>"
+    key_lines: dict[str, int] = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         self.data = np.asarray(self.data, dtype=np.int8)
@@ -82,6 +86,20 @@ class OccupancyMap:
             lx, ly = c * lx - s * ly, s * lx + c * ly
         return self.origin[0] + lx, self.origin[1] + ly
 
+    def require_axis_aligned(self, user: str) -> None:
+        """Refuse a map whose origin is turned (yaw != 0), naming the map file and line.
+
+        Nav2's costmap_2d does not rotate maps either (it ignores the yaw); cogarch's costmap
+        and simulator say so instead of drawing the map in the wrong place.
+
+        Raises:
+            ConfigError: the origin's yaw is not 0.
+        """
+        if abs(self.origin[2]) > 1e-9:
+            raise ConfigError(f"origin yaw is {self.origin[2]:g} rad, but {user} needs a map "
+                              "drawn along the map frame (yaw 0); rotate the image instead",
+                              file=self.source, line=self.key_lines.get("origin"), key="origin")
+
     def counts(self) -> dict[str, int]:
         """Number of free, occupied (> 0) and unknown cells."""
         return {"free": int((self.data == FREE).sum()),
@@ -97,21 +115,20 @@ def load_map(yaml_path: str | Path) -> OccupancyMap:
             ``occupied_thresh``, ``free_thresh``, optional ``mode``).
 
     Raises:
-        ConfigError: unreadable file, missing or unknown key, bad value, or unreadable image;
-            the message names the file, the key (with its line) or the image.
+        ConfigError: unreadable file, missing key, bad value, or unreadable image; the
+            message names the file, the key (with its line) or the image.
+
+    Warns:
+        InputWarning: a key map_server does not read (such as Nav2's ``map_type``); the map
+            loads, as in map_server.
     """
     path = Path(yaml_path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ConfigError(f"cannot read map file: {exc.strerror or exc}", file=str(path)) from None
+    text = read_text(path, "map file")
     try:
         doc = yaml.safe_load(text)
         lines = _key_lines(text)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise ConfigError(f"invalid YAML: {getattr(exc, 'problem', exc)}", file=str(path),
-                          line=mark.line + 1 if mark else None) from None
+        raise yaml_error(exc, text, str(path)) from None
     if not isinstance(doc, dict):
         raise ConfigError("a map file must be a mapping with keys " + ", ".join(_REQUIRED_KEYS),
                           file=str(path))
@@ -119,10 +136,13 @@ def load_map(yaml_path: str | Path) -> OccupancyMap:
     def bad(key: str, message: str) -> ConfigError:
         return ConfigError(message, file=str(path), line=lines.get(key), key=key)
 
+    known = _REQUIRED_KEYS + _OPTIONAL_KEYS
     for key in doc:
-        if key not in _REQUIRED_KEYS + _OPTIONAL_KEYS:
-            raise bad(str(key), f"unknown map key{closest(str(key), _REQUIRED_KEYS + _OPTIONAL_KEYS)}"
-                                f"; expected {', '.join(_REQUIRED_KEYS + _OPTIONAL_KEYS)}")
+        if key not in known:  # map_server reads only its keys; Nav2's tools add others
+            warnings.warn(InputWarning(
+                f"key ignored, as map_server ignores it{closest(str(key), known)}; map_server "
+                f"reads {', '.join(known)}", file=str(path), line=lines.get(str(key)),
+                key=str(key)), stacklevel=2)
     for key in _REQUIRED_KEYS:
         if key not in doc:
             raise ConfigError(f"missing required key '{key}'", file=str(path), key=key)
@@ -155,7 +175,7 @@ def load_map(yaml_path: str | Path) -> OccupancyMap:
                                  free_thresh=free, mode=mode)
     return OccupancyMap(data=data, resolution=resolution,
                         origin=(float(origin[0]), float(origin[1]), float(origin[2])),
-                        source=str(path))
+                        source=str(path), key_lines=lines)
 
 
 def occupancy_from_pixels(pixels: np.ndarray, alpha: np.ndarray | None = None, *,
@@ -204,7 +224,8 @@ def _read_image(image_path: Path, bad: Any) -> tuple[np.ndarray, np.ndarray | No
                     else np.asarray(image)
     except FileNotFoundError:
         raise bad("image", f"image file not found: {image_path}") from None
-    except (UnidentifiedImageError, OSError) as exc:
+    except (UnidentifiedImageError, OSError, ValueError, SyntaxError, EOFError,
+            Image.DecompressionBombError) as exc:  # what Pillow's decoders raise on a bad file
         raise bad("image", f"cannot read image {image_path}: {exc}") from None
     if pixels.ndim != 2 or pixels.size == 0:
         raise bad("image", f"image {image_path} has no pixels")

@@ -47,7 +47,7 @@ from cogarch.tier4_skills.navigation.costmap import (
 )
 from cogarch.tier4_skills.navigation.people import Person, normalise_mood
 from cogarch.tier4_skills.navigation.people_layer import PeopleLayer
-from cogarch.tier4_skills.people.observations import MOODS
+from cogarch.observations import MOODS
 
 #: Speeds below this (m/s) count as standing: tracker noise must not stretch a still person.
 STILL_SPEED = 0.1
