@@ -32,6 +32,7 @@ import json
 import subprocess
 import sys
 import threading
+import time
 from collections.abc import Iterable
 from typing import Any
 
@@ -257,6 +258,7 @@ class LockstepHost:
         self.runtime = Runtime(clock=self.clock, graph=KnowledgeGraph(), robot=self.robot)
         self.skill: PeopleDetectorSkill | None = None
         self.served = 0
+        self.requested = threading.Event()  # a request came: the robot's process is there
         self._lock = threading.Lock()
         self._handle = bus.serve(lockstep_key(bus.process_id, component), self._on_request)
 
@@ -302,6 +304,7 @@ class LockstepHost:
             return {"changes": changes}
 
     def _on_request(self, request: Any) -> None:
+        self.requested.set()
         try:
             reply = self.handle(json.loads(request.payload))
             request.reply(to_json(reply).encode())
@@ -316,16 +319,26 @@ def serve_tracker(port: int, robot_process: str = "main", process_id: str = TRAC
     """The tracker process's body: serve the people detector until ``robot_process`` leaves."""
     from cogarch.transport.zenoh_session import ZenohBus, loopback
 
+    import os
+
+    parent = os.getppid()
     gone = threading.Event()
     with ZenohBus(process_id, connect=[loopback(port)]) as bus:
         host = LockstepHost(bus)
         seen = threading.Event()
         bus.watch_tokens(process_token_expr(robot_process),
                          lambda key: seen.set(), lambda key: gone.set())
-        if not seen.wait(ready_timeout):
-            print(f"tracker: process '{robot_process}' never appeared", file=sys.stderr)
-            return 1
-        gone.wait()
+        # The robot's process is there once its token is seen or its first request (a ping)
+        # comes: on a loaded machine either may come first.
+        deadline = time.monotonic() + ready_timeout
+        while not (seen.is_set() or host.requested.is_set()):
+            if time.monotonic() > deadline:
+                print(f"tracker: process '{robot_process}' never appeared", file=sys.stderr)
+                return 1
+            seen.wait(0.1)
+        # Until its token goes, or the process that started this one is gone.
+        while not gone.wait(0.5) and os.getppid() == parent:
+            pass
         host.close()
     return 0
 
