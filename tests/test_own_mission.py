@@ -211,12 +211,12 @@ def test_python_dash_m_cogarch_and_plan_with_a_fragment_name(tmp_path):
 def test_the_social_layer_switches_are_reached_through_the_navigation_settings(hand_over, coffee):
     (coffee / "nav.yaml").write_text(
         "social_mode: lu_smart\nlocal_costmap:\n  social_layer:\n    plugin: SocialLayer\n"
-        "    amplitude: 60\n    keep_out_personal_zone: false\n")
+        "    amplitude: 200\n    factor: 3.0\n")
     runtime, _, _ = build_tiers(load_mission(coffee / "mission.yaml"), coffee / "flat.yaml",
                                 problem=coffee / "problem.pddl")
     navigation = runtime.components["navigation"]
     layer = navigation.local_costmap.layer("social_layer")
-    assert layer.amplitude == 60 and layer.keep_out_personal_zone is False
+    assert layer.amplitude == 200 and layer.factor == 3.0
     assert navigation.config.social_mode == "lu_smart"
     override = coffee / "other.yaml"  # --navigation wins over the mission's navigation:
     override.write_text("social_mode: default\n")
