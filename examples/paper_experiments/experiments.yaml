@@ -42,7 +42,9 @@ experiments:
       the far side (see paths_exp2.png), hence the longer d_t and tau. Lu & Smart's fixed
       ~1 m zone is the same for all three people, so it passes the negative person at about
       1 m, inside the 1.6 m zone, which is the paper's point. Every method keeps more than
-      0.6 m from the positive person here, so that zone shows no difference between methods.
+      0.6 m from the positive person here; the mood-adaptive robot, whose zone for a positive
+      person is the smallest, passes them closest, as in the paper (its Table 2: 0.85 m
+      against Lu & Smart's 1.10 m).
   walking:
     title: "Beyond the paper: walking people"
     scenario: walking_people.yaml
