@@ -46,7 +46,7 @@ def test_changes_follow_as_events_including_removals(kb):
     assert [(e.kind, e.element) for e in seen] == [("remove", "arc"), ("add", "arc")]
     kb.add_instance("garage", "room")
     assert graph.node("garage")["type"] == "place"
-    kb.remove_instance("hall")
+    kb.remove_instance("hall", cascade=True)
     assert not graph.has_node("hall") and graph.arcs("robot_at") == []
 
 
@@ -69,7 +69,7 @@ def test_nodes_another_tier_made_are_reused_and_kept(kb):
     graph.update_node("office", pose_source="map loader")
     KnowledgeGraphSync(kb, graph, types=["place"], predicates=["connected"])
     assert graph.has_arc("hall", "office", "connected")
-    kb.remove_instance("office")
+    kb.remove_instance("office", cascade=True)
     assert graph.has_node("office") and graph.pose2d("office")[0] == 3.0
     assert not graph.has_arc("hall", "office", "connected")
 

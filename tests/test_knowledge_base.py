@@ -79,15 +79,16 @@ def test_change_events_reach_subscribers_until_they_unsubscribe(kb):
     kb.add_fact("connected", "garage", "hall")
     kb.set_function("(battery tiago)", 80)
     kb.set_goals(["(robot_at tiago garage)"])
-    kb.remove_instance("garage")  # its facts go first
+    kb.remove_instance("garage", cascade=True)  # its facts and the goal naming it go first
     assert [(e.kind, e.element, e.name) for e in events] == [
         ("add", "instance", "garage"), ("add", "fact", "connected"),
         ("update", "function", "battery"), ("update", "goals", "goals"),
-        ("remove", "fact", "connected"), ("remove", "instance", "garage")]
-    assert events[2].value == 80.0
+        ("remove", "fact", "connected"), ("update", "goals", "goals"),
+        ("remove", "instance", "garage")]
+    assert events[2].value == 80.0 and kb.goals == []
     unsubscribe()
     kb.add_fact("(robot_at tiago hall)")
-    assert len(events) == 6
+    assert len(events) == 7
 
 
 def test_save_and_load_round_trip(kb, tmp_path):

@@ -4,29 +4,71 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
+import threading
+from collections.abc import Callable
 
-#: Exit codes of ``cogarch plan`` beyond 0 (plan) and 2 (invalid input).
+#: Exit codes of ``cogarch plan`` beyond 0 (plan) and 2 (invalid input, including an
+#: engine forced on a problem kind it lacks). ``cogarch execute`` uses the same codes; its 1
+#: means the goals were not reached.
+EXIT_ENGINE_FAILED = 1
 EXIT_NO_PLAN = 3
 EXIT_TIMEOUT = 4
 EXIT_NOT_REACHED = 1
+EXIT_INTERRUPTED = 130  # Ctrl-C (SIGINT), as shells report 128 + 2
+EXIT_TERMINATED = 143  # SIGTERM, as shells report 128 + 15
+
+EXIT_CODES_HELP = ("Exit codes: 0 a validated plan; 1 the engine failed (crashed, returned an "
+                   "error, or its plan failed validation); 2 invalid input (a bad file, "
+                   "option or value, or --engine NAME lacking a feature the problem needs); "
+                   "3 no plan exists; 4 timeout; 130 interrupted by Ctrl-C; 143 terminated "
+                   "by SIGTERM. The engine's processes are ended before exiting.")
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM as an exception, so it unwinds (and kills the engine) like Ctrl-C."""
+
+
+def _raise_terminated(_signum: int, _frame: object) -> None:
+    raise _Terminated()
+
+
+def _interruptible(handler: Callable[[argparse.Namespace], int]
+                   ) -> Callable[[argparse.Namespace], int]:
+    """``handler`` answering Ctrl-C and SIGTERM with one line and exit 130 / 143."""
+    def run(args: argparse.Namespace) -> int:
+        main_thread = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGTERM, _raise_terminated) if main_thread else None
+        try:
+            return handler(args)
+        except KeyboardInterrupt as exc:
+            terminated = isinstance(exc, _Terminated)
+            what = "terminated (SIGTERM)" if terminated else "interrupted"
+            print(f"cogarch {args.command}: {what}; planning stopped", file=sys.stderr)
+            return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
+        finally:
+            if main_thread:
+                signal.signal(signal.SIGTERM, previous)
+    return run
 
 
 def register_plan(subparsers: argparse._SubParsersAction) -> None:
     plan = subparsers.add_parser(
         "plan", help="plan a PDDL problem (domain fragments merged)",
-        description="Merge the domain fragments, load the problem and plan with one engine. "
-                    "Exit 0 with a plan, 2 on invalid input, 3 when no plan exists, "
-                    "4 on timeout.")
+        description="Merge the domain fragments, load the problem and plan with one engine.",
+        epilog=EXIT_CODES_HELP)
     _common(plan)
-    plan.set_defaults(handler=_plan)
+    plan.set_defaults(handler=_interruptible(_plan))
 
 
 def register_execute(subparsers: argparse._SubParsersAction) -> None:
     execute = subparsers.add_parser(
         "execute", help="run the executive on a PDDL problem with simulated actions",
         description="Plan, dispatch every action to a simulated implementation and replan "
-                    "on failures. Exit 0 when the goals hold.")
+                    "on failures. Exit 0 when the goals hold, 1 when they were not reached, "
+                    "otherwise as cogarch plan: 2 invalid input, 3 no plan, 4 timeout, 130 "
+                    "Ctrl-C, 143 SIGTERM.")
     _common(execute)
     execute.add_argument("--simulate", action="store_true", required=True,
                          help="use simulated action implementations (required for now: real "
@@ -39,7 +81,7 @@ def register_execute(subparsers: argparse._SubParsersAction) -> None:
     execute.add_argument("--max-replans", type=int, default=5, metavar="N",
                          help="replans allowed after failures (default 5)")
     execute.add_argument("--trace", metavar="FILE", help="write the plan trace (JSON) here")
-    execute.set_defaults(handler=_execute)
+    execute.set_defaults(handler=_interruptible(_execute))
 
 
 def _common(parser: argparse.ArgumentParser) -> None:
@@ -71,7 +113,8 @@ def _load(args: argparse.Namespace):  # type: ignore[no-untyped-def]
 
 def _plan(args: argparse.Namespace) -> int:
     domain, kb, planner = _load(args)
-    result = planner.plan(domain, kb)
+    # In a child process of its own group, so an interruption ends every engine process.
+    result = planner.start(domain, kb, background=True).wait()
     if args.json:
         print(json.dumps(result.to_json(), indent=2))
     elif result.ok:
@@ -85,7 +128,8 @@ def _plan(args: argparse.Namespace) -> int:
               + (f", makespan {result.makespan:g}" if result.temporal else ""))
     else:
         print(f"cogarch plan: {result.status}: {result.message}", file=sys.stderr)
-    return {"plan": 0, "no_plan": EXIT_NO_PLAN, "timeout": EXIT_TIMEOUT}.get(result.status, 1)
+    return {"plan": 0, "no_plan": EXIT_NO_PLAN, "timeout": EXIT_TIMEOUT}.get(
+        result.status, EXIT_ENGINE_FAILED)
 
 
 def _execute(args: argparse.Namespace) -> int:

@@ -221,6 +221,9 @@ class ConditionChecker:
             raise error(f"'{expr.head}' needs a parameter list, got '{expr[1]}'", expr)
         found = {}
         for name, kind in typed_list(list(expr[1]), expr[1]):
+            if kind.startswith("(either"):
+                raise error(f"'{expr.head}' over an {kind} type is not supported: quantify "
+                            f"over each member type", kind)
             if kind not in self.domain.types:
                 _raise_type(self.domain, kind)
             found[str(name)] = str(kind)

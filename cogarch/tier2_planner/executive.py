@@ -130,6 +130,8 @@ class Executive(Component):
         self._setting_goals = False
         self._origin = 0.0  # clock time of plan time 0
         self._delay = 0.0  # how late the schedule runs, seconds
+        self._goals_set_at = 0.0  # clock time timed initial literals count from
+        self._timed_done = 0  # how many of the KB's timed literals have been applied
         self._unsubscribe = kb.subscribe(self._on_knowledge)
 
     # ------------------------------------------------------------------ API for missions
@@ -211,6 +213,9 @@ class Executive(Component):
 
     # ----------------------------------------------------------------------------- ticks
     def step(self) -> None:
+        if self._timed_done < len(self.kb.timed_literals) and not self.status.finished and \
+                self.status is not ExecutiveStatus.IDLE:
+            self._apply_timed_literals()
         if self.status is ExecutiveStatus.PLANNING:
             self._plan_step()
         if self.status is ExecutiveStatus.EXECUTING:
@@ -240,6 +245,9 @@ class Executive(Component):
             self._record("finished", status="idle", reason="no goals", replans=0)
             return
         first = self.status in (ExecutiveStatus.IDLE,) or self.status.finished
+        if first:
+            self._goals_set_at = self.now if self._runtime is not None else 0.0
+            self._timed_done = 0
         self.outcome_reason = ""
         if not first:
             self._record("replan", reason="the goals changed", attempt=0)
@@ -263,7 +271,8 @@ class Executive(Component):
             # planner's timeout puts it (a killable child when there is one).
             background = None if isinstance(self.runtime.clock, SimClock) else True
             try:
-                self._job = self.planner.start(self.domain, self.kb, background=background)
+                self._job = self.planner.start(self.domain, self.kb, background=background,
+                                               elapsed=self.now - self._goals_set_at)
             except CogarchError as exc:
                 self._finish(ExecutiveStatus.FAILED, f"cannot plan: {exc}")
                 return
@@ -311,6 +320,19 @@ class Executive(Component):
         self._plan_step()
 
     # ------------------------------------------------------------------------ execution
+    def _apply_timed_literals(self) -> None:
+        """Make the timed initial literals whose time has come true (or false)."""
+        timed = self.kb.timed_literals
+        while self._timed_done < len(timed) and \
+                self._goals_set_at + timed[self._timed_done][0] <= self.now + 1e-9:
+            _, literal = timed[self._timed_done]
+            self._timed_done += 1
+            if literal[0] == "not":
+                self.kb.remove_fact([str(t) for t in literal[1]])
+            else:
+                self.kb.add_fact([str(t) for t in literal])
+            self._record("timed_literal", literal=conditions.ground_text(literal, {}))
+
     def _watch_running(self) -> None:
         temporal = bool(self.plan and self.plan.temporal)
         running = sorted((s for s in self._steps if s.state == "running"),

@@ -17,6 +17,11 @@ DOMAINS_DIR = Path(__file__).resolve().parent.parent / "domains"
 
 _SECTIONS = (":requirements", ":types", ":constants", ":predicates", ":functions", ":action",
              ":durative-action")
+#: Domain sections PDDL allows but no engine cogarch can drive plans: refused by name.
+_UNPLANNABLE = {":derived": "derived predicates", ":constraints": "state-trajectory constraints"}
+_REWRITE = {":derived": "write the derived condition out in each precondition that uses it, "
+                        "or keep the predicate as a fact the actions maintain",
+            ":constraints": "express them as goals or preconditions"}
 _ACTION_KEYS = {":action": (":parameters", ":precondition", ":effect"),
                 ":durative-action": (":parameters", ":duration", ":condition", ":effect")}
 
@@ -99,6 +104,8 @@ def merge_fragment(domain: Domain, text: str, file: str) -> None:
             _merge_types(domain, section)
         elif key == ":constants":
             for name, kind in typed_list(list(section[1:]), section):
+                if kind.startswith("(either"):
+                    raise error(f"constant '{name}': an object has one type, not {kind}", kind)
                 _merge_constant(domain, name, kind)
         elif key == ":predicates":
             for item in section[1:]:
@@ -108,6 +115,10 @@ def merge_fragment(domain: Domain, text: str, file: str) -> None:
                 _merge_signature(domain, _signature(item), "function")
         elif key in _ACTION_KEYS:
             _merge_action(domain, _action(section))
+        elif key in _UNPLANNABLE:
+            raise error(f"{_UNPLANNABLE[key]} ({key}) are not supported: no installed engine "
+                        f"plans them (unified-planning has no model of them); "
+                        f"{_REWRITE[key]}", section)
         else:
             raise error(f"unsupported domain section '{key}'{closest(key, _SECTIONS)}; "
                         f"supported: {' '.join(_SECTIONS)}", section)
@@ -132,6 +143,9 @@ def _merge_types(domain: Domain, section: SList) -> None:
     # Parents are checked once every fragment is in (a fragment may extend another's type),
     # but a type given two different parents is a conflict right away.
     for name, parent in typed_list(list(section[1:]), section):
+        if parent.startswith("(either"):
+            raise error(f"type '{name}': a type has one parent, not {parent}; (either ...) "
+                        "goes on parameters", parent)
         if name == "object":
             continue  # some domains re-declare the root type
         previous = domain.types.get(name)
@@ -239,13 +253,8 @@ def _action(section: SList) -> Action:
     durative = kind == ":durative-action"
     duration = None
     if durative:
-        spec = fields.get(":duration")
-        if not isinstance(spec, SList) or len(spec) != 3 or spec[0] != "=" or \
-                spec[1] != "?duration":
-            raise error(f"durative action '{name}': expected :duration (= ?duration EXPR) "
-                        f"(duration inequalities are not supported), got "
-                        f"{to_text(spec) if spec is not None else 'nothing'}", spec or section)
-        duration = spec[2]
+        constraints = _duration_constraints(name, fields.get(":duration"), section)
+        duration = _nominal_duration(constraints)
         conditions = split_timed(fields.get(":condition"), (AT_START, OVER_ALL, AT_END))
         effects = split_timed(fields.get(":effect"), (AT_START, AT_END))
     else:
@@ -255,8 +264,71 @@ def _action(section: SList) -> Action:
         effects = {AT_START: [], AT_END: [eff] if eff is not None else []}
     action = Action(str(name), params, durative, conditions, effects, duration,
                     Source(section.file, section.line), section)
+    if durative:
+        action.duration_constraints = constraints
     action.sections = fields  # checked once every fragment is merged
     return action
+
+
+def _duration_constraints(name: SExpr, spec: SExpr | None, section: SList
+                          ) -> list[tuple[str, SExpr]]:
+    """``(= ?duration X)``, ``(<= ?duration X)``, ``(>= ?duration X)`` or an ``(and ...)`` of
+    inequalities, as [(operator, X)]; a duration that is a negative number is refused here
+    (engines fail on it with an internal error)."""
+    if isinstance(spec, SList) and spec.head == "and" and len(spec) > 1:
+        parts = list(spec[1:])
+    else:
+        parts = [spec]
+    found: list[tuple[str, SExpr]] = []
+    for part in parts:
+        if not isinstance(part, SList) or len(part) != 3 or part[0] not in ("=", "<=", ">=") \
+                or part[1] != "?duration":
+            raise error(f"durative action '{name}': expected :duration (= ?duration EXPR), "
+                        f"(<= ?duration EXPR), (>= ?duration EXPR) or an (and ...) of the "
+                        f"last two, got {to_text(part) if part is not None else 'nothing'}",
+                        part if part is not None else section)
+        if part[0] == "=" and len(parts) > 1:
+            raise error(f"durative action '{name}': (= ?duration ...) cannot be combined with "
+                        f"other duration constraints", part)
+        constant = _constant_value(part[2])
+        if constant is not None and constant < 0:
+            raise error(f"durative action '{name}': its duration {to_text(part)} is negative; "
+                        f"a duration is >= 0 seconds", part)
+        found.append((str(part[0]), part[2]))
+    return found
+
+
+def _nominal_duration(constraints: list[tuple[str, SExpr]]) -> SExpr:
+    """The duration a dry run gives the action: the exact one, else the lower bound, else the
+    upper one."""
+    for wanted in ("=", ">=", "<="):
+        for op, expr in constraints:
+            if op == wanted:
+                return expr
+    raise AssertionError("a durative action has at least one duration constraint")
+
+
+def _constant_value(expr: SExpr) -> float | None:
+    """The value of a numeric expression made of numbers only, else None."""
+    if isinstance(expr, SList):
+        if expr.head not in ("+", "-", "*", "/") or len(expr) < 2:
+            return None
+        values = [_constant_value(e) for e in expr[1:]]
+        if any(v is None for v in values):
+            return None
+        if expr.head == "-" and len(values) == 1:
+            return -values[0]  # type: ignore[operator]
+        result = values[0]
+        for v in values[1:]:
+            if expr.head == "/" and v == 0:
+                return None
+            result = {"+": result + v, "-": result - v, "*": result * v,  # type: ignore
+                      "/": result / v if v else 0.0}[expr.head]  # type: ignore[operator]
+        return result
+    try:
+        return float(expr)
+    except ValueError:
+        return None
 
 
 def _merge_action(domain: Domain, action: Action) -> None:
@@ -273,7 +345,7 @@ def _check_actions(domain: Domain) -> None:
     _check_types(domain)
     for signature in list(domain.predicates.values()) + list(domain.functions.values()):
         for variable, kind in signature.parameters:
-            if kind not in domain.types:
+            if not domain.has_type(kind):
                 raise ConfigError(f"'{signature.name}': parameter {variable} has unknown type "
                                   f"'{kind}'{closest(kind, domain.types)}",
                                   file=signature.source.file, line=signature.source.line)
@@ -286,13 +358,14 @@ def _check_actions(domain: Domain) -> None:
     for action in domain.actions.values():
         variables = dict(action.parameters)
         for variable, kind in action.parameters:
-            if kind not in domain.types:
+            if not domain.has_type(kind):
                 raise ConfigError(f"action '{action.name}': parameter {variable} has unknown "
                                   f"type '{kind}'{closest(kind, domain.types)}",
                                   file=action.source.file, line=action.source.line)
         fields = action.sections
         if action.durative:
-            checker.numeric(action.duration, variables)  # type: ignore[arg-type]
+            for _, bound in action.duration_constraints:
+                checker.numeric(bound, variables)
             if ":condition" in fields:
                 checker.condition(fields[":condition"], variables, timed=True)
             if ":effect" in fields:

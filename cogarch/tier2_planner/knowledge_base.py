@@ -77,6 +77,7 @@ class KnowledgeBase:
         self._functions: dict[tuple[str, tuple[str, ...]], float] = {}
         self._goals: list[str] = []
         self._goal_exprs: list[SExpr] = []
+        self._timed: list[tuple[float, SExpr]] = []
         self._listeners: list[Listener] = []
         self._parsed: dict[str, SExpr] = {}
         self.version = 0  # bumped on every change; lets a reader know whether it is stale
@@ -106,23 +107,47 @@ class KnowledgeBase:
         self._changed(KnowledgeEvent("add", "instance", name, type=type_name))
         return True
 
-    def remove_instance(self, name: str) -> bool:
-        """Remove an object and every fact and function value that mentions it.
+    def remove_instance(self, name: str, cascade: bool = False) -> bool:
+        """Remove an object. Returns False when there is no such object.
+
+        An object still named by facts, function values, goals or timed literals is refused
+        (the error lists them), so nothing is left pointing at a missing object; with
+        ``cascade=True`` those go with it (goals naming it are dropped, the rest kept).
 
         Raises:
-            KnowledgeError: ``name`` is a domain constant.
+            KnowledgeError: ``name`` is a domain constant, or something still names it and
+                ``cascade`` is False.
         """
         name = name.lower()
         if name not in self._instances:
             return False
         if name in self.domain.constants:
             raise KnowledgeError(f"'{name}' is a constant of the domain and cannot be removed")
-        for predicate, facts in self._facts.items():
-            for args in [a for a in facts if name in a]:
-                self._remove_fact(predicate, args)
-        for key in [k for k in self._functions if name in k[1]]:
+        facts = [(p, a) for p, found in self._facts.items() for a in sorted(found) if name in a]
+        values = [k for k in self._functions if name in k[1]]
+        goals = [i for i, g in enumerate(self._goal_exprs) if name in _symbols(g)]
+        timed = [i for i, (_, lit) in enumerate(self._timed) if name in _symbols(lit)]
+        if not cascade and (facts or values or goals or timed):
+            named = [atom_text(p, a) for p, a in facts] + \
+                [f"(= {atom_text(*k)} ...)" for k in values] + \
+                [f"goal {self._goals[i]}" for i in goals] + \
+                [f"timed literal {to_text(self._timed[i][1])}" for i in timed]
+            shown = ", ".join(named[:8]) + (f" and {len(named) - 8} more" if len(named) > 8
+                                            else "")
+            raise KnowledgeError(f"cannot remove instance '{name}': {len(named)} item(s) still "
+                                 f"name it: {shown}; remove them first, or pass cascade=True "
+                                 f"to remove them with it")
+        for predicate, args in facts:
+            self._remove_fact(predicate, args)
+        for key in values:
             del self._functions[key]
             self._changed(KnowledgeEvent("remove", "function", key[0], key[1]))
+        if timed:
+            self._timed = [t for i, t in enumerate(self._timed) if i not in timed]
+        if goals:
+            self._goal_exprs = [g for i, g in enumerate(self._goal_exprs) if i not in goals]
+            self._goals = [g for i, g in enumerate(self._goals) if i not in goals]
+            self._changed(KnowledgeEvent("update", "goals", "goals"))
         type_name = self._instances.pop(name)
         self._by_type.clear()
         self._changed(KnowledgeEvent("remove", "instance", name, type=type_name))
@@ -320,6 +345,31 @@ class KnowledgeBase:
     def goals_hold(self) -> bool:
         return bool(self._goal_exprs) and not self.unmet_goals()
 
+    # -------------------------------------------------------------- timed initial literals
+    def add_timed_literal(self, time: float, literal: str) -> None:
+        """A fact that becomes true (``(p a)``) or false (``(not (p a))``) ``time`` seconds
+        after the goals are set: a PDDL timed initial literal. The planner plans around it
+        and the executive applies it when its time comes.
+
+        Raises:
+            KnowledgeError: a negative time, or a literal that is not a known ground fact.
+        """
+        if not time >= 0:
+            raise KnowledgeError(f"timed literal at {time}: the time must be >= 0 seconds")
+        expr = self.condition(literal, what="timed literal")
+        atom = expr[1] if isinstance(expr, list) and expr and expr[0] == "not" else expr
+        if not isinstance(atom, list) or not atom or any(isinstance(a, list) for a in atom) \
+                or atom[0] not in self.domain.predicates:
+            raise KnowledgeError(f"a timed literal is (p args) or (not (p args)), got "
+                                 f"{to_text(expr)}")
+        self._timed.append((float(time), expr))
+        self._timed.sort(key=lambda t: t[0])
+
+    @property
+    def timed_literals(self) -> list[tuple[float, SExpr]]:
+        """(seconds after the goals are set, literal) in time order."""
+        return list(self._timed)
+
     # --------------------------------------------------------------------------- queries
     def condition(self, text: str | SExpr, what: str = "condition") -> SExpr:
         """Parse and check a ground PDDL condition against the domain and the instances.
@@ -443,7 +493,7 @@ class KnowledgeBase:
     def clear(self) -> None:
         """Forget every instance (but the domain's constants), fact, function and goal."""
         for name in [n for n in self._instances if n not in self.domain.constants]:
-            self.remove_instance(name)
+            self.remove_instance(name, cascade=True)
         for predicate, facts in self._facts.items():
             for args in list(facts):
                 self._remove_fact(predicate, args)
@@ -453,6 +503,7 @@ class KnowledgeBase:
         if self._goals:
             self._goals, self._goal_exprs = [], []
             self._changed(KnowledgeEvent("update", "goals", "goals"))
+        self._timed = []
         self.metric = None
 
     def load_problem(self, path: str | Path, replace: bool = True) -> None:
@@ -483,6 +534,13 @@ class KnowledgeBase:
     def to_problem_pddl(self) -> str:
         from cogarch.tier2_planner.problem_files import write_problem
         return write_problem(self)
+
+
+def _symbols(expr: SExpr) -> set[str]:
+    """Every symbol of an expression (to find the objects a goal names)."""
+    if isinstance(expr, list):
+        return set().union(*(_symbols(e) for e in expr)) if expr else set()
+    return {str(expr)}
 
 
 def _missing(path: str | Path) -> str:

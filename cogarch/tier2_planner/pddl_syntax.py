@@ -9,6 +9,14 @@ from cogarch.errors import ConfigError
 
 _TOKEN = re.compile(r";[^\n]*|\(|\)|[^\s();]+|\n")
 
+#: Keywords that open a top-level section of a domain or problem. One of them found deeper
+#: than right inside ``(define ...)`` means a ')' is missing before it: reporting that spot
+#: beats reporting the ``(define`` at line 1 when the file ends unbalanced.
+SECTION_KEYWORDS = frozenset({
+    ":requirements", ":types", ":constants", ":predicates", ":functions", ":action",
+    ":durative-action", ":derived", ":process", ":event", ":objects", ":init", ":goal",
+    ":metric", ":constraints"})
+
 
 class Atom(str):
     """One symbol (lower-cased, as PDDL is case-insensitive) with its source line."""
@@ -63,8 +71,20 @@ def parse(text: str, file: str = "<string>") -> list[SExpr]:
             done = stack.pop()
             (stack[-1] if stack else top).append(done)
         else:
-            atom = Atom(token.lower(), file, line)
-            (stack[-1] if stack else top).append(atom)
+            word = token.lower()
+            if len(stack) > 2 and not stack[-1] and word in SECTION_KEYWORDS and \
+                    stack[0].head == "define":
+                # A section keyword opens this list, yet it sits inside another section:
+                # the innermost list still open there is the likeliest to lack its ')'.
+                outer, inner = stack[1], stack[-2]
+                name = f" {outer[1]}" if len(outer) > 1 and isinstance(outer[1], str) else ""
+                where = f"the '(' at line {inner.line}" if inner is not outer else \
+                    f"a list between line {outer.line} and line {line}"
+                raise ConfigError(
+                    f"({word} ...) starts inside the ({outer.head}{name} ...) opened at line "
+                    f"{outer.line}: a ')' is missing, probably for {where}", file=file,
+                    line=inner.line if inner is not outer else line)
+            (stack[-1] if stack else top).append(Atom(word, file, line))
     if stack:
         opened = stack[-1]
         raise ConfigError(f"'(' opened at line {opened.line} is never closed "
@@ -114,7 +134,7 @@ def typed_list(items: list[SExpr], where: SList, default_type: str = "object"
     """Pairs (name, type) of a PDDL typed list ``a b - t c - u d``.
 
     Raises:
-        ConfigError: a '-' without a type, or an ``(either ...)`` type (not supported).
+        ConfigError: a '-' without a type, or a malformed ``(either ...)``.
     """
     pending: list[Atom] = []
     i = 0
@@ -127,8 +147,7 @@ def typed_list(items: list[SExpr], where: SList, default_type: str = "object"
                 raise error("'-' must be followed by a type name", item)
             kind = items[i + 1]
             if isinstance(kind, SList):
-                raise error(f"'{to_text(kind)}': (either ...) types are not supported; "
-                            "declare a common parent type instead", kind)
+                kind = either_type(kind)
             for name in pending:
                 yield name, kind
             pending = []
@@ -138,3 +157,25 @@ def typed_list(items: list[SExpr], where: SList, default_type: str = "object"
         i += 1
     for name in pending:
         yield name, Atom(default_type, getattr(where, "file", "<string>"), line_of(name, 0) or 0)
+
+
+def either_type(expr: SList) -> Atom:
+    """``(either t1 t2 ...)`` as one type name, its members sorted: ``(either t1 t2)``.
+
+    Raises:
+        ConfigError: not an ``(either NAME NAME ...)``.
+    """
+    members = expr[1:]
+    if expr.head != "either" or not members or any(isinstance(m, SList) for m in members):
+        raise error(f"expected a type name or (either TYPE TYPE ...), got {to_text(expr)}", expr)
+    unique = sorted(set(str(m) for m in members))
+    if len(unique) == 1:
+        return Atom(unique[0], expr.file, expr.line)
+    return Atom("(either " + " ".join(unique) + ")", expr.file, expr.line)
+
+
+def either_members(type_name: str) -> list[str] | None:
+    """The member types of an ``(either ...)`` type name, None for a plain type."""
+    if not type_name.startswith("(either "):
+        return None
+    return type_name[len("(either "):-1].split()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -151,7 +152,7 @@ class Planner:
         return self.start(domain, kb).wait()
 
     def start(self, domain: Domain, kb: KnowledgeBase,
-              background: bool | None = None) -> PlanningJob:
+              background: bool | None = None, elapsed: float = 0.0) -> PlanningJob:
         """Start planning; poll the job (the executive does, every tick) or ``wait()`` for it.
 
         Args:
@@ -160,6 +161,8 @@ class Planner:
             background: run the engine in a child process and return at once. By default
                 only with a timeout (the process is what makes the timeout enforceable);
                 without a timeout the child is never killed.
+            elapsed: seconds since the goals were set: timed initial literals up to then
+                have happened, later ones are planned around relative to now.
 
         Raises:
             ConfigError: the knowledge base cannot be turned into a problem (no goals...).
@@ -167,7 +170,7 @@ class Planner:
         from cogarch.tier2_planner.up_problem import build_problem
 
         started = time.perf_counter()
-        problem = build_problem(domain, kb)
+        problem = build_problem(domain, kb, elapsed)
         unmet = kb.unmet_goals()
         if background is None:
             background = self.timeout is not None
@@ -256,7 +259,15 @@ class PlanningJob:
         return self._result
 
     def wait(self) -> PlanResult:
-        """Block until the result (at most the timeout plus the kill grace)."""
+        """Block until the result (at most the timeout plus the kill grace). Interrupted
+        (Ctrl-C, or SIGTERM turned into an exception), it kills the engine first."""
+        try:
+            return self._wait()
+        except BaseException:
+            self.cancel()
+            raise
+
+    def _wait(self) -> PlanResult:
         while True:
             result = self.poll()
             if result is not None:
@@ -276,7 +287,12 @@ class PlanningJob:
     def _close(self) -> None:
         if self._process is not None:
             if self._process.is_alive():
-                self._process.kill()
+                # The child leads its own process group: killing the group also ends the
+                # processes an engine starts (fast-downward's translator and search).
+                try:
+                    os.killpg(self._process.pid, signal.SIGKILL)
+                except (ProcessLookupError, PermissionError):
+                    self._process.kill()
             self._process.join(timeout=2)
             self._connection.close()
             self._process = None
@@ -284,6 +300,9 @@ class PlanningJob:
 
 def _child(connection: Any, problem: Any, engine: str, options: dict[str, Any],
            timeout: float | None, validate: bool) -> None:
+    os.setpgid(0, 0)  # its own group, so the parent can end it with everything it starts
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     try:
         result = _solve(problem, engine, options, timeout, validate)
     except BaseException as exc:  # noqa: BLE001 - report every failure to the parent
@@ -317,7 +336,7 @@ def _solve(problem: Any, engine: str, options: dict[str, Any], timeout: float | 
                                              + (f"; {unsupported}" if unsupported else ""))
     status = result.status
     if status in (Status.SOLVED_SATISFICING, Status.SOLVED_OPTIMALLY) and result.plan is not None:
-        planned = _convert(result.plan)
+        planned = _convert(result.plan, problem.__dict__.get("_cogarch_actions"))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             checked, message = _validate(problem, result.plan) if validate else (False, "")
@@ -342,13 +361,17 @@ def _unsupported(engine: str, problem: Any) -> str:
     return f"engine '{engine}' does not declare support for {', '.join(missing) or 'it'}"
 
 
-def _convert(plan: Any) -> list[PlannedAction]:
+def _convert(plan: Any, names: dict[str, str] | None = None) -> list[PlannedAction]:
+    """The engine's plan in the user's names (``names``: engine action -> user action)."""
+    names = names or {}
     if hasattr(plan, "timed_actions"):
         steps = sorted(plan.timed_actions, key=lambda s: s[0])
-        return [PlannedAction(ai.action.name, tuple(str(p) for p in ai.actual_parameters),
+        return [PlannedAction(names.get(ai.action.name, ai.action.name),
+                              tuple(str(p) for p in ai.actual_parameters),
                               float(start), float(duration) if duration is not None else 0.0)
                 for start, ai, duration in steps]
-    return [PlannedAction(ai.action.name, tuple(str(p) for p in ai.actual_parameters),
+    return [PlannedAction(names.get(ai.action.name, ai.action.name),
+                          tuple(str(p) for p in ai.actual_parameters),
                           float(i), 0.0) for i, ai in enumerate(plan.actions)]
 
 

@@ -90,7 +90,11 @@ def _init(kb: KnowledgeBase, item: SExpr) -> None:
         return
     if item.head == "at" and len(item) == 3 and isinstance(item[2], SList) and \
             _is_number(item[1]):
-        raise error(f"timed initial literals are not supported: {to_text(item)}", item)
+        if not kb.domain.temporal:
+            raise error(f"timed initial literal {to_text(item)}: the domain has no durative "
+                        f"actions, so nothing can wait for it", item)
+        _located(lambda: kb.add_timed_literal(float(item[1]), to_text(item[2])), item)
+        return
     if item.head == "not":
         return  # closed world: a negative initial fact is the default
     _located(lambda: kb.add_fact([str(t) for t in item]), item)
@@ -130,6 +134,8 @@ def write_problem(kb: KnowledgeBase) -> str:
     out.extend(f"    ({' '.join(f)})" for f in kb.facts())
     for (name, args), value in sorted(kb.function_values().items()):
         out.append(f"    (= ({' '.join([name, *args])}) {to_text(value)})")
+    for time, literal in kb.timed_literals:
+        out.append(f"    (at {to_text(time)} {to_text(literal)})")
     out.append("  )")
     out.append("  (:goal (and")
     out.extend(f"    {g}" for g in kb.goals)

@@ -29,6 +29,7 @@ def quiet_environment() -> Any:
 
     env = get_environment()
     env.credits_stream = None
+    env.error_used_name = False
     if "kairos" not in env.factory.engines:
         try:
             import up_kairos
@@ -44,7 +45,7 @@ def base_problem(domain: Domain, metric: str | None = None) -> up_model.Problem:
     Raises:
         ConfigError: unified-planning cannot read the merged domain.
     """
-    text = domain.to_pddl()
+    text = domain.to_pddl(for_engines=True)
     key = (text, metric)
     with _CACHE_LOCK:
         cached = _BASE_CACHE.get(key)
@@ -72,8 +73,9 @@ def base_problem(domain: Domain, metric: str | None = None) -> up_model.Problem:
     return problem
 
 
-def build_problem(domain: Domain, kb: KnowledgeBase) -> up_model.Problem:
-    """A UP problem with the KB's objects, facts, function values and goals.
+def build_problem(domain: Domain, kb: KnowledgeBase, elapsed: float = 0.0) -> up_model.Problem:
+    """A UP problem with the KB's objects, facts, function values, goals and timed literals
+    (those after ``elapsed`` seconds, shifted to start from now).
 
     Raises:
         ConfigError: no goals, or a numeric function the domain uses has no value.
@@ -93,7 +95,10 @@ def build_problem(domain: Domain, kb: KnowledgeBase) -> up_model.Problem:
         if up_type is None:  # an untyped domain: UP made a single "object" type, or none
             up_type = types.get("object") or env.type_manager.UserType("object")
         obj = Object(name, up_type, env)
-        problem.add_object(obj)
+        with warnings.catch_warnings():
+            # An object named as a type is legal PDDL; UP warns when error_used_name is off.
+            warnings.simplefilter("ignore", UserWarning)
+            problem.add_object(obj)
         objects[name] = obj
     fluents = {f.name: f for f in problem.fluents}
     true = em.TRUE()
@@ -116,11 +121,52 @@ def build_problem(domain: Domain, kb: KnowledgeBase) -> up_model.Problem:
     if not goals:
         raise ConfigError("no goals to plan for: set goals first (set_goals or a problem's "
                           ":goal)")
+    _check_durations(domain, kb)
     translator = _Expressions(problem, objects, fluents)
+    if kb.timed_literals:
+        from unified_planning.model import GlobalStartTiming
+
+        for time, literal in kb.timed_literals:
+            if time <= elapsed:
+                continue  # already happened: it is in the facts now
+            positive = literal[0] != "not"
+            atom = literal if positive else literal[1]
+            problem.add_timed_effect(
+                GlobalStartTiming(Fraction(repr(time - elapsed))),
+                translator.condition(atom, {}), em.TRUE() if positive else em.FALSE())
     for goal in goals:
         problem.add_goal(translator.condition(goal, {}))
     problem.__class__ = _planned_problem_class(type(problem))
+    # Engine action copies (of actions with (either ...) parameters) -> the user's actions,
+    # read when the plan is converted back (in the engine's process too: it is forked).
+    problem.__dict__["_cogarch_actions"] = domain.engine_actions()
     return problem
+
+
+def _check_durations(domain: Domain, kb: KnowledgeBase) -> None:
+    """Refuse a duration that is one function with a negative value in the knowledge base
+    (engines fail on it with an internal error); a negative number is refused at load.
+
+    Raises:
+        ConfigError: naming the action and the value.
+    """
+    for action in domain.actions.values():
+        for op, bound in action.duration_constraints:
+            if op == "<=" or not isinstance(bound, SList) or bound.head not in domain.functions:
+                continue
+            for (name, args), value in kb.function_values().items():
+                if name == bound.head and value < 0:
+                    raise ConfigError(
+                        f"durative action '{action.name}' ({action.source}): its duration "
+                        f"{_text(bound)} is "
+                        f"negative for ({' '.join([name, *args])}) = {value:g}; a duration is "
+                        f">= 0 seconds")
+
+
+def _text(expr: SExpr) -> str:
+    from cogarch.tier2_planner.pddl_syntax import to_text
+
+    return to_text(expr)
 
 
 _PLANNED_CLASSES: dict[type, type] = {}

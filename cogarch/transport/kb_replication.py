@@ -125,7 +125,7 @@ class KnowledgeReplica(FeedReplica):
             if kind == "inst":
                 kb.add_instance(change["n"], change["t"])
             elif kind == "inst-":
-                kb.remove_instance(change["n"])
+                kb.remove_instance(change["n"], cascade=True)
             elif kind == "fact":
                 kb.add_fact(change["p"], *change["a"])
             elif kind == "fact-":
@@ -154,7 +154,7 @@ class KnowledgeReplica(FeedReplica):
         facts = {(p, tuple(a)) for p, a in state["facts"]}
         for name, type_name in list(kb.instances().items()):
             if instances.get(name) != type_name and name not in kb.domain.constants:
-                kb.remove_instance(name)
+                kb.remove_instance(name, cascade=True)
         for name, type_name in instances.items():
             self._apply({"k": "inst", "n": name, "t": type_name})
         for fact in kb.facts():

@@ -1,0 +1,5 @@
+(define (problem constants_1)
+  (:domain constants_navigation)
+  (:objects kitchen - waypoint dock - waypoint)
+  (:init (robot_at tiago kitchen))
+  (:goal (and (charged tiago) (robot_at tiago kitchen))))

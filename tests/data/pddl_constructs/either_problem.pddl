@@ -1,0 +1,5 @@
+(define (problem either_1)
+  (:domain either)
+  (:objects plane1 - aircraft ann bob - person madrid paris rome - city)
+  (:init (at plane1 madrid) (at ann madrid) (at bob rome) (portal rome paris))
+  (:goal (and (at ann paris) (at bob paris))))

@@ -1,0 +1,5 @@
+(define (problem negative_duration_1)
+  (:domain negative_function_duration)
+  (:objects tiago - robot)
+  (:init (= (rest_time tiago) -3))
+  (:goal (and (rested tiago))))

@@ -1,0 +1,7 @@
+(define (problem temporal_1)
+  (:domain temporal)
+  (:objects tiago - robot hall kitchen - room)
+  (:init (robot_at tiago hall) (connected hall kitchen) (dark kitchen)
+         (= (distance hall kitchen) 4)
+         (at 10 (door_open hall kitchen)))
+  (:goal (and (robot_at tiago kitchen) (lights_on kitchen))))
