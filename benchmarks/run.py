@@ -28,6 +28,7 @@ BENCHMARKS = [
     "bench_fsm",
     "bench_sim",
     "bench_planner",
+    "bench_portfolio",
     "bench_simulation",
     "bench_elevator",
 ]

@@ -112,8 +112,9 @@ def test_engine_unable_to_plan_a_problem_says_why(shared_data):
     domain = load_domain([shared_data / "pddl/rosplan/turtlebot_domain.pddl"])
     kb = KnowledgeBase(domain)
     kb.load_problem(shared_data / "pddl/rosplan/turtlebot_problem.pddl")
-    result = Planner("fast-downward").plan(domain, kb)
-    assert result.status == "error" and "continuous_time" in result.message
+    with pytest.raises(ConfigError, match=r"engine 'fast-downward' cannot plan this temporal "
+                                          r"problem: it lacks .*continuous_time"):
+        Planner("fast-downward").plan(domain, kb)
 
 
 def test_unknown_engine_and_bad_timeout_are_config_errors():

@@ -87,8 +87,10 @@ def register_execute(subparsers: argparse._SubParsersAction) -> None:
 def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("files", nargs="+", metavar="PDDL",
                         help="DOMAIN.pddl [MORE_FRAGMENTS.pddl ...] PROBLEM.pddl")
-    parser.add_argument("--engine", default="kairos",
-                        help="unified-planning engine name (default kairos)")
+    parser.add_argument("--engine", default="auto",
+                        help="unified-planning engine name, or auto (the default): the "
+                             "installed engine that measured best on the problem's kind "
+                             "(temporal, numeric, costs, classical; see docs/pddl_support.md)")
     parser.add_argument("--timeout", type=float, default=None, metavar="S",
                         help="planning timeout, seconds (default: none)")
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -126,6 +128,7 @@ def _plan(args: argparse.Namespace) -> int:
         print(f"; {len(result.actions)} action(s), engine {result.engine}, "
               f"{result.planning_time:.3f} s, validated: {result.validated}"
               + (f", makespan {result.makespan:g}" if result.temporal else ""))
+        print(f"; engine choice: {result.engine_reason}")
     else:
         print(f"cogarch plan: {result.status}: {result.message}", file=sys.stderr)
     return {"plan": 0, "no_plan": EXIT_NO_PLAN, "timeout": EXIT_TIMEOUT}.get(
@@ -150,7 +153,7 @@ def _execute(args: argparse.Namespace) -> int:
         event, t = record["event"], record["time"]
         if event == "plan":
             print(f"[{t:9.3f}] plan: {record['status']}, {len(record['actions'])} action(s) "
-                  f"in {record['planning_time']:.3f} s"
+                  f"in {record['planning_time']:.3f} s by {record['engine']}"
                   + (f" ({record['message']})" if record["message"] else ""))
         elif event == "dispatch":
             print(f"[{t:9.3f}] dispatch {record['action']}")

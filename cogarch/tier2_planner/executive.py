@@ -285,6 +285,7 @@ class Executive(Component):
         self._job = None
         self.plan = result
         self._record("plan", status=result.status, engine=result.engine,
+                     engine_reason=result.engine_reason,
                      planning_time=round(result.planning_time, 6), temporal=result.temporal,
                      validated=result.validated, message=result.message,
                      actions=[{"action": str(a), "start": a.start, "duration": a.duration}

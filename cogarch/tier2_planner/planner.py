@@ -59,6 +59,7 @@ class PlanResult:
         message: why there is no plan, or what the validator said.
         unmet_goals: the goals that do not hold in the state planned from.
         engine: the engine's name.
+        engine_reason: why that engine planned (chosen by kind with ``auto``, or forced).
     """
 
     status: str
@@ -69,6 +70,7 @@ class PlanResult:
     message: str = ""
     unmet_goals: list[str] = field(default_factory=list)
     engine: str = ""
+    engine_reason: str = ""
 
     @property
     def ok(self) -> bool:
@@ -79,7 +81,8 @@ class PlanResult:
         return max((a.end for a in self.actions), default=0.0)
 
     def to_json(self) -> dict[str, Any]:
-        return {"status": self.status, "engine": self.engine, "temporal": self.temporal,
+        return {"status": self.status, "engine": self.engine,
+                "engine_reason": self.engine_reason, "temporal": self.temporal,
                 "validated": self.validated, "planning_time": round(self.planning_time, 6),
                 "message": self.message, "unmet_goals": self.unmet_goals,
                 "actions": [{"name": a.name, "args": list(a.args), "start": a.start,
@@ -114,12 +117,17 @@ def _is_planner(name: str) -> bool:
         return False
 
 
+#: The engine name that picks one by problem kind (see :mod:`cogarch.tier2_planner.portfolio`).
+AUTO = "auto"
+
+
 class Planner:
-    """Plans a knowledge base's goals with one named unified-planning engine.
+    """Plans a knowledge base's goals with a unified-planning engine.
 
     Args:
-        engine: a unified-planning engine name ("kairos", the default, or "fast-downward",
-            or any engine UP knows); never picked automatically.
+        engine: "auto" (the default: per problem, the installed engine that measured best on
+            its kind, see :mod:`~cogarch.tier2_planner.portfolio`), or a unified-planning
+            engine name to force ("kairos", "fast-downward", "enhsp", ...).
         timeout: seconds, or None for no limit. With a timeout the engine runs in a child
             process that is killed when it overruns; without one it runs in this process
             (the fast path: no process start, the parsed domain stays warm).
@@ -131,21 +139,24 @@ class Planner:
         ConfigError: an unknown engine name or a negative timeout.
     """
 
-    def __init__(self, engine: str = "kairos", timeout: float | None = None,
+    def __init__(self, engine: str = AUTO, timeout: float | None = None,
                  options: dict[str, Any] | None = None, validate: bool = True,
                  kill_grace: float = KILL_GRACE_S) -> None:
         if timeout is not None and timeout <= 0:
             raise ConfigError(f"planner timeout must be > 0 seconds (or None), got {timeout}",
                               key="timeout")
-        if not _is_planner(engine):
+        if engine != AUTO and not _is_planner(engine):
             known = available_engines()
-            raise ConfigError(f"unknown planning engine '{engine}'{closest(engine, known)}; "
-                              f"installed: {', '.join(known) or 'none'}", key="engine")
+            raise ConfigError(f"unknown planning engine '{engine}'"
+                              f"{closest(engine, [AUTO, *known])}; installed: "
+                              f"{', '.join(known) or 'none'} (or '{AUTO}')", key="engine")
         self.engine = engine
         self.timeout = timeout
-        self.options = {**ENGINE_DEFAULTS.get(engine, {}), **(options or {})}
+        self.user_options = dict(options or {})
+        self.options = {**ENGINE_DEFAULTS.get(engine, {}), **self.user_options}
         self.validate = validate
         self.kill_grace = kill_grace
+        self._installed: list[str] | None = None
 
     def plan(self, domain: Domain, kb: KnowledgeBase) -> PlanResult:
         """Plan from the knowledge base's current state to its goals (blocks until done)."""
@@ -165,24 +176,50 @@ class Planner:
                 have happened, later ones are planned around relative to now.
 
         Raises:
-            ConfigError: the knowledge base cannot be turned into a problem (no goals...).
+            ConfigError: the knowledge base cannot be turned into a problem (no goals...),
+                or a forced engine lacks a feature the problem needs (one line naming them).
         """
         from cogarch.tier2_planner.up_problem import build_problem
 
         started = time.perf_counter()
         problem = build_problem(domain, kb, elapsed)
+        engine, reason = self.engine_for(problem)
+        options = {**ENGINE_DEFAULTS.get(engine, {}), **self.user_options}
         unmet = kb.unmet_goals()
         if background is None:
             background = self.timeout is not None
         if not background or not _can_fork():
-            result = _solve(problem, self.engine, self.options, self.timeout, self.validate)
-            return PlanningJob.finished(self._finish(result, started, unmet))
-        return PlanningJob.forked(problem, self, started, unmet)
+            result = _solve(problem, engine, options, self.timeout, self.validate)
+            return PlanningJob.finished(self._finish(result, started, unmet, engine, reason))
+        return PlanningJob.forked(problem, self, started, unmet, engine, options, reason)
 
-    def _finish(self, result: PlanResult, started: float, unmet: list[str]) -> PlanResult:
+    def engine_for(self, problem: Any) -> tuple[str, str]:
+        """(engine, why) for a built UP problem: the portfolio's choice with ``auto``, else
+        the forced engine.
+
+        Raises:
+            ConfigError: the forced engine lacks features the problem has.
+        """
+        from cogarch.tier2_planner import portfolio
+
+        if self.engine == AUTO:
+            if self._installed is None:
+                self._installed = available_engines()
+            return portfolio.choose(problem, self._installed)
+        missing = portfolio.missing_features(self.engine, problem)
+        if missing:
+            kind = portfolio.problem_class(problem)
+            raise ConfigError(f"engine '{self.engine}' cannot plan this {kind} problem: it "
+                              f"lacks {', '.join(missing)}; use --engine auto, or an engine "
+                              f"that has them")
+        return self.engine, f"forced: engine '{self.engine}'"
+
+    def _finish(self, result: PlanResult, started: float, unmet: list[str], engine: str,
+                reason: str) -> PlanResult:
         result.planning_time = time.perf_counter() - started
         result.unmet_goals = unmet
-        result.engine = self.engine
+        result.engine = engine
+        result.engine_reason = reason
         if result.status == NO_PLAN:
             result.message = ("no plan reaches the goals " + ", ".join(unmet)
                               + (f" ({result.message})" if result.message else ""))
@@ -206,6 +243,8 @@ class PlanningJob:
         self._planner: Planner | None = None
         self._started = 0.0
         self._unmet: list[str] = []
+        self._engine = ""
+        self._reason = ""
 
     @classmethod
     def finished(cls, result: PlanResult) -> PlanningJob:
@@ -214,8 +253,8 @@ class PlanningJob:
         return job
 
     @classmethod
-    def forked(cls, problem: Any, planner: Planner, started: float,
-               unmet: list[str]) -> PlanningJob:
+    def forked(cls, problem: Any, planner: Planner, started: float, unmet: list[str],
+               engine: str, options: dict[str, Any], reason: str) -> PlanningJob:
         job = cls()
         context = multiprocessing.get_context("fork")
         receive, send = context.Pipe(duplex=False)
@@ -223,14 +262,15 @@ class PlanningJob:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", DeprecationWarning)  # fork with threads running
             job._process = context.Process(
-                target=_child, args=(send, problem, planner.engine, planner.options,
-                                     planner.timeout, planner.validate), daemon=True)
+                target=_child, args=(send, problem, engine, options, planner.timeout,
+                                     planner.validate), daemon=True)
             job._process.start()
         send.close()
         job._connection = receive
         job._planner = planner
         job._started = started
         job._unmet = unmet
+        job._engine, job._reason = engine, reason
         return job
 
     @property
@@ -251,11 +291,13 @@ class PlanningJob:
                 result = PlanResult(ERROR, message=f"the planning process died (exit code "
                                     f"{code})")
             self._close()
-            self._result = self._planner._finish(result, self._started, self._unmet)
+            self._result = self._planner._finish(result, self._started, self._unmet,
+                                                 self._engine, self._reason)
         elif timeout is not None and \
                 time.perf_counter() - self._started > timeout + self._planner.kill_grace:
             self._close()
-            self._result = self._planner._finish(PlanResult(TIMEOUT), self._started, self._unmet)
+            self._result = self._planner._finish(PlanResult(TIMEOUT), self._started,
+                                                 self._unmet, self._engine, self._reason)
         return self._result
 
     def wait(self) -> PlanResult:
@@ -339,7 +381,8 @@ def _solve(problem: Any, engine: str, options: dict[str, Any], timeout: float | 
         planned = _convert(result.plan, problem.__dict__.get("_cogarch_actions"))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            checked, message = _validate(problem, result.plan) if validate else (False, "")
+            checked, message = _validate(problem, result.plan, planned) if validate \
+                else (False, "")
         return PlanResult(PLAN if checked or not validate else ERROR, planned,
                           temporal=hasattr(result.plan, "timed_actions"),
                           validated=checked, message=message)
@@ -375,8 +418,17 @@ def _convert(plan: Any, names: dict[str, str] | None = None) -> list[PlannedActi
                           float(i), 0.0) for i, ai in enumerate(plan.actions)]
 
 
-def _validate(problem: Any, plan: Any) -> tuple[bool, str]:
-    """Check a plan with UP's validator for its kind.
+#: A sequential plan longer than this is checked by cogarch's own PDDL evaluator (the one
+#: the executive dispatches with) instead of UP's sequential validator, which grounds each
+#: step by expression substitution: 70 s for driverlog's 356-step plan on a loaded machine,
+#: as long as fast-downward's whole search.
+UP_VALIDATOR_MAX_STEPS = 40
+
+
+def _validate(problem: Any, plan: Any, planned: list[PlannedAction] | None = None
+              ) -> tuple[bool, str]:
+    """Check a plan with UP's validator for its kind (or, for a long sequential plan,
+    with cogarch's evaluator, see UP_VALIDATOR_MAX_STEPS).
 
     UP's time-triggered validator compares durations exactly, so a plan whose durations an
     engine printed rounded (kairos writes nanoseconds) fails on ``(= ?duration (/ d s))``;
@@ -387,6 +439,10 @@ def _validate(problem: Any, plan: Any) -> tuple[bool, str]:
     from unified_planning.shortcuts import PlanValidator, get_environment
 
     temporal = hasattr(plan, "timed_actions")
+    state = problem.__dict__.get("_cogarch_state")
+    if not temporal and planned is not None and state is not None and \
+            len(planned) > UP_VALIDATOR_MAX_STEPS:
+        return _validate_with_conditions(planned, *state)
     names = ["up_time_triggered_validator"] if temporal else ["sequential_plan_validator"]
     if temporal and "kairos-val" in get_environment().factory.engines:
         names.append("kairos-val")
@@ -405,3 +461,40 @@ def _validate(problem: Any, plan: Any) -> tuple[bool, str]:
         messages.append(f"{name}: {reason.name if reason is not None else 'invalid'}"
                         f"{' ' + logs if logs else ''}")
     return False, "the engine's plan fails validation: " + "; ".join(messages)
+
+
+def _validate_with_conditions(planned: list[PlannedAction], domain: Domain,
+                              state: Any) -> tuple[bool, str]:
+    """Replay a sequential plan on a copy of the state it was planned from: each step's
+    precondition must hold, its effects apply (deletes before adds), the goals hold at
+    the end."""
+    from cogarch.tier2_planner import conditions
+    from cogarch.tier2_planner.domain import AT_END, AT_START
+
+    import copy
+
+    state = copy.copy(state)  # replayed on a copy: the snapshot stays as planned from
+    facts = state.facts = {p: set(a) for p, a in state.facts.items()}
+    state.functions = dict(state.functions)
+    for i, step in enumerate(planned):
+        action = domain.actions.get(step.name)
+        if action is None:
+            return False, f"step {i} {step}: the domain has no action '{step.name}'"
+        binding = action.bind(step.args)
+        missing = conditions.unsatisfied(action.conditions[AT_START], state, binding)
+        if missing:
+            return False, (f"the engine's plan fails validation: step {i} {step}: precondition "
+                           f"{', '.join(missing)} does not hold")
+        changes = conditions.effect_changes(action.effects[AT_END], state, binding)
+        for change in conditions.order_changes(changes):
+            if change.kind == "add":
+                facts.setdefault(change.name, set()).add(change.arguments)
+            elif change.kind == "delete":
+                facts.get(change.name, set()).discard(change.arguments)
+            else:
+                state.functions[(change.name, change.arguments)] = change.value
+    unmet = conditions.unsatisfied(state.goals, state, {})
+    if unmet:
+        return False, f"the engine's plan fails validation: goals {', '.join(unmet)} do not hold"
+    return True, (f"validated by cogarch's PDDL evaluator ({len(planned)} steps, more than "
+                  f"UP's validator takes in reasonable time)")

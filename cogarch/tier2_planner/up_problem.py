@@ -140,7 +140,33 @@ def build_problem(domain: Domain, kb: KnowledgeBase, elapsed: float = 0.0) -> up
     # Engine action copies (of actions with (either ...) parameters) -> the user's actions,
     # read when the plan is converted back (in the engine's process too: it is forked).
     problem.__dict__["_cogarch_actions"] = domain.engine_actions()
+    # The state planned from, for checking long sequential plans (see planner._validate).
+    problem.__dict__["_cogarch_state"] = (domain, StateSnapshot(kb))
     return problem
+
+
+class StateSnapshot:
+    """A copy of a knowledge base's facts, function values and goals that effects can be
+    applied to (the conditions.State protocol), independent of later KB changes."""
+
+    def __init__(self, kb: KnowledgeBase) -> None:
+        self.facts: dict[str, set[tuple[str, ...]]] = {}
+        for predicate, *args in kb.facts():
+            self.facts.setdefault(predicate, set()).add(tuple(args))
+        self.functions = dict(kb.function_values())
+        self.goals = kb.goal_expressions
+        self._kb_objects = {t: kb.objects_of(t) for t in kb.domain.types}
+        self._kb = kb
+
+    def has_fact(self, predicate: str, arguments: tuple[str, ...]) -> bool:
+        return arguments in self.facts.get(predicate, ())
+
+    def function_value(self, name: str, arguments: tuple[str, ...]) -> float | None:
+        return self.functions.get((name, arguments))
+
+    def objects_of(self, type_name: str) -> list[str]:
+        found = self._kb_objects.get(type_name)
+        return found if found is not None else self._kb.objects_of(type_name)
 
 
 def _check_durations(domain: Domain, kb: KnowledgeBase) -> None:
@@ -173,7 +199,7 @@ _PLANNED_CLASSES: dict[type, type] = {}
 
 
 def _planned_problem_class(base: type) -> type:
-    """``base`` with ``kind`` computed once.
+    """``base`` with ``kind`` computed once and ``initial_values`` without the defaults.
 
     UP recomputes ``Problem.kind`` (a walk over every action, goal and initial value) each
     time it is read, and one solve plus validation reads it over a dozen times: most of a
@@ -189,7 +215,25 @@ def _planned_problem_class(base: type) -> type:
                 self.__dict__["_cogarch_kind"] = found
             return found
 
-        cached = type(f"Planned{base.__name__}", (base,), {"kind": property(kind)})
+        def initial_values(self):  # type: ignore[no-untyped-def]
+            # UP's version enumerates every grounding of every fluent to fill in defaults
+            # (26 000 for the 148-object driverlog instance: most of the PDDL writing time of
+            # both kairos and fast-downward) and stores them all among the explicit values,
+            # which then slows validation too. The PDDL writers only write true and numeric
+            # values, and a problem built here sets every one of those explicitly; fluents
+            # whose default is not false still get UP's full treatment.
+            found = dict(self.explicit_initial_values)
+            for fluent, default in self.fluents_defaults.items():
+                if default.is_false():
+                    continue
+                from unified_planning.model.fluent import get_all_fluent_exp
+
+                for exp in get_all_fluent_exp(self, fluent):
+                    found.setdefault(exp, default)
+            return found
+
+        cached = type(f"Planned{base.__name__}", (base,),
+                      {"kind": property(kind), "initial_values": property(initial_values)})
         _PLANNED_CLASSES[base] = cached
     return cached
 

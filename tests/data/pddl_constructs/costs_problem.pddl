@@ -1,0 +1,8 @@
+(define (problem costs_1)
+  (:domain costs)
+  (:objects tiago - robot f0 f1 f2 f3 - floor)
+  (:init (robot_at tiago f0)
+         (next f0 f1) (next f1 f2) (next f2 f3)
+         (above f1 f0) (above f2 f0) (above f3 f0) (above f2 f1) (above f3 f1) (above f3 f2))
+  (:goal (and (robot_at tiago f3)))
+  (:metric minimize (total-cost)))

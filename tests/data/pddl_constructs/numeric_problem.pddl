@@ -1,0 +1,8 @@
+(define (problem numeric_1)
+  (:domain numeric)
+  (:objects tiago - robot a b c d - room)
+  (:init (robot_at tiago a) (dock b)
+         (connected a b) (connected b c) (connected c d)
+         (= (cost a b) 30) (= (cost b c) 60) (= (cost c d) 40)
+         (= (battery tiago) 40))
+  (:goal (and (robot_at tiago d))))
