@@ -29,6 +29,7 @@ BENCHMARKS = [
     "bench_sim",
     "bench_planner",
     "bench_portfolio",
+    "bench_executive",
     "bench_simulation",
     "bench_elevator",
 ]

@@ -113,12 +113,16 @@ def test_a_precondition_that_no_longer_holds_triggers_a_replan():
     runtime, executive = wired(domain, kb, instantaneous=1.0)
     executive.set_goals(["(parcel_at box office)"])
     runtime.run(until=lambda: bool(events(executive, "dispatch")))
+    changed_at = executive.now
     kb.set_function("(battery tiago)", 5)  # too low for any move
     kb.add_fact("(connected kitchen office)")  # no help: the battery is the problem
     runtime.run(duration=30, until=lambda: executive.status.finished)
-    replan = events(executive, "replan")[0]["reason"]
-    assert replan.startswith("precondition of (move tiago kitchen hall) no longer holds")
-    assert "(> (battery tiago) 10)" in replan
+    replan = events(executive, "replan")[0]
+    # Noticed at the next tick, not when the move comes up for dispatch.
+    assert replan["reason"].startswith("the plan can no longer work: (move tiago kitchen hall) "
+                                       "would need")
+    assert "(> (battery tiago) 10)" in replan["reason"]
+    assert replan["time"] - changed_at <= 1.0 / executive.rate_hz + 1e-9
     assert executive.status is ExecutiveStatus.FAILED and "no_plan" in executive.outcome_reason
 
 

@@ -81,6 +81,9 @@ def register_execute(subparsers: argparse._SubParsersAction) -> None:
     execute.add_argument("--max-replans", type=int, default=5, metavar="N",
                          help="replans allowed after failures (default 5)")
     execute.add_argument("--trace", metavar="FILE", help="write the plan trace (JSON) here")
+    execute.add_argument("--progress", type=float, default=1.0, metavar="S",
+                         help="print each running action's progress every S simulated "
+                              "seconds (default 1; 0 turns it off)")
     execute.set_defaults(handler=_interruptible(_execute))
 
 
@@ -163,8 +166,17 @@ def _execute(args: argparse.Namespace) -> int:
             print(f"[{t:9.3f}] replan {record['attempt']}: {record['reason']}")
         elif event == "finished":
             print(f"[{t:9.3f}] {record['status']}: {record['reason']}")
+        elif event == "progress":
+            print(f"[{t:9.3f}] running " + ", ".join(
+                f"{action} {fraction:.0%}" for action, fraction in record["running"].items()))
+        elif event == "timed_literal":
+            print(f"[{t:9.3f}] timed literal {record['literal']}")
 
+    if args.progress < 0:
+        raise ConfigError(f"expected a period >= 0 seconds, got {args.progress}",
+                          key="--progress")
     executive = dry_run(domain, kb, planner, max_replans=args.max_replans, listener=show,
+                        progress_every=args.progress or None,
                         failure_rate=args.failure_rate, stddev=args.stddev, seed=args.seed)
     reached = executive.status is ExecutiveStatus.SUCCEEDED and kb.goals_hold()
     if args.trace:

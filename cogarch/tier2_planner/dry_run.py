@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from cogarch.components import Component
 from cogarch.errors import ConfigError
 from cogarch.runtime import Runtime
 from cogarch.tier2_planner import conditions
@@ -72,9 +73,30 @@ def add_simulated_actions(runtime: Runtime, domain: Domain, kb: KnowledgeBase, *
     return bindings
 
 
+class ProgressReporter(Component):
+    """Every ``period`` simulated seconds, tells ``listener`` how far each running action
+    is: ``{"event": "progress", "time": t, "running": {"(move a b)": 0.4, ...}}``."""
+
+    def __init__(self, executive: Executive, listener: Callable[[dict[str, Any]], None],
+                 period: float = 1.0) -> None:
+        if period <= 0:
+            raise ConfigError(f"progress period must be > 0 seconds, got {period}")
+        super().__init__("progress_reporter", rate_hz=1.0 / period)
+        self.executive = executive
+        self.listener = listener
+
+    def step(self) -> None:
+        running = self.executive.progress["running"] if self.executive.running_actions \
+            else {}
+        if running:
+            self.listener({"event": "progress", "time": round(self.now, 6),
+                           "running": {a: round(p, 3) for a, p in running.items()}})
+
+
 def dry_run(domain: Domain, kb: KnowledgeBase, planner: Planner | None = None, *,
             max_replans: int = 5, max_time: float = 36000.0,
             listener: Callable[[dict[str, Any]], None] | None = None,
+            progress_every: float | None = None,
             **simulation: Any) -> Executive:
     """Plan and execute the knowledge base's goals with simulated actions.
 
@@ -84,6 +106,8 @@ def dry_run(domain: Domain, kb: KnowledgeBase, planner: Planner | None = None, *
         max_replans: replans allowed after failures.
         max_time: simulated seconds before the run is stopped.
         listener: called with each trace record (plan, dispatch, outcome, replan...).
+        progress_every: also call ``listener`` with each running action's progress every
+            that many simulated seconds (a ``progress`` record, not kept in the trace).
         simulation: passed to :func:`add_simulated_actions`.
 
     Returns:
@@ -96,6 +120,9 @@ def dry_run(domain: Domain, kb: KnowledgeBase, planner: Planner | None = None, *
     if listener is not None:
         executive.subscribe(listener)
     executive.check_bindings()
+    if listener is not None and progress_every is not None:
+        runtime.add(ProgressReporter(executive, listener, progress_every))
+        runtime.activate("progress_reporter")
     executive.set_goals(kb.goals)
     runtime.run(duration=max_time, until=lambda: executive.status.finished)
     return executive

@@ -130,6 +130,8 @@ class Executive(Component):
         self._setting_goals = False
         self._origin = 0.0  # clock time of plan time 0
         self._delay = 0.0  # how late the schedule runs, seconds
+        self._changed_under_plan = False  # the world changed since the plan was last checked
+        self._applying = False  # the executive itself is changing the KB (effects, undo)
         self._goals_set_at = 0.0  # clock time timed initial literals count from
         self._timed_done = 0  # how many of the KB's timed literals have been applied
         self._unsubscribe = kb.subscribe(self._on_knowledge)
@@ -218,6 +220,9 @@ class Executive(Component):
             self._apply_timed_literals()
         if self.status is ExecutiveStatus.PLANNING:
             self._plan_step()
+        if self.status is ExecutiveStatus.EXECUTING and self._changed_under_plan:
+            self._changed_under_plan = False
+            self._check_plan_still_works()
         if self.status is ExecutiveStatus.EXECUTING:
             self._watch_running()
             if self.status is ExecutiveStatus.EXECUTING:
@@ -260,6 +265,11 @@ class Executive(Component):
         if event.element == "goals" and not self._setting_goals and \
                 self.status is not ExecutiveStatus.IDLE:
             self._new_goals()
+        elif event.element != "goals" and not self._applying and \
+                self.status is ExecutiveStatus.EXECUTING:
+            # Checked at the start of the next tick (not here, inside whoever is changing the
+            # knowledge base): running actions' over-all conditions, and the rest of the plan.
+            self._changed_under_plan = True
 
     def _plan_step(self) -> None:
         if self._job is None:
@@ -319,6 +329,84 @@ class Executive(Component):
         self._steps = []
         self.status = ExecutiveStatus.PLANNING
         self._plan_step()
+
+    # ------------------------------------------------------------------- watching the world
+    def _check_plan_still_works(self) -> None:
+        """After a knowledge change made by someone else: a running action whose over-all
+        condition broke is cancelled, and so is the whole plan when a later step can no
+        longer start (its precondition fails when the rest of the plan is replayed from
+        the new state); either way the executive replans in this tick."""
+        for step in self._steps:
+            if step.state == "running" and step.action.durative:
+                broken = self._unmet(step, OVER_ALL)
+                if broken:
+                    self._replan_now(f"over-all condition of running {step.text} broken: "
+                                     + ", ".join(broken), step)
+                    return
+        blocked = self._first_blocked_step()
+        if blocked is not None:
+            step, missing = blocked
+            self._replan_now(f"the plan can no longer work: {step.text} would need "
+                             + ", ".join(missing), None)
+
+    def _first_blocked_step(self) -> tuple[_Step, list[str]] | None:
+        """Replay the rest of the plan (running actions' ends, pending actions' starts and
+        ends, in plan time order) on a copy of the knowledge base: the first pending step
+        whose start conditions fail, with them; None when the rest still works."""
+        from cogarch.tier2_planner.up_problem import StateSnapshot
+
+        state = StateSnapshot(self.kb)
+        happenings = []
+        for step in self._steps:
+            if step.state == "running":
+                happenings.append((step.planned.end, 0, step.index, "end", step))
+            elif step.state == "pending":
+                if step.action.durative:
+                    happenings.append((step.planned.start, 1, step.index, "start", step))
+                    happenings.append((step.planned.end, 0, step.index, "end", step))
+                else:
+                    happenings.append((step.planned.start, 1, step.index, "both", step))
+        # Timed literals still to come are part of the world the plan was made for.
+        for time, literal in self.kb.timed_literals[self._timed_done:]:
+            at = self._goals_set_at + time - self._origin - self._delay
+            happenings.append((at, -1, -1, "timed", literal))
+        try:
+            for _, _, _, what, item in sorted(happenings, key=lambda h: h[:3]):
+                if what == "timed":
+                    positive = item[0] != "not"
+                    atom = item if positive else item[1]
+                    _apply_to(state, [conditions.Change(
+                        "add" if positive else "delete", str(atom[0]),
+                        tuple(str(a) for a in atom[1:]))])
+                    continue
+                step = item
+                binding = step.action.bind(step.planned.args)
+                duration = step.planned.duration if step.action.durative else None
+                if what in ("start", "both"):
+                    missing = conditions.unsatisfied(step.action.conditions[AT_START], state,
+                                                     binding)
+                    if step.action.durative and not missing:
+                        _apply_to(state, conditions.effect_changes(
+                            step.action.effects[AT_START], state, binding, duration))
+                        missing = conditions.unsatisfied(step.action.conditions[OVER_ALL],
+                                                         state, binding)
+                    if missing:
+                        return step, missing
+                if what in ("end", "both"):
+                    _apply_to(state, conditions.effect_changes(
+                        step.action.effects[AT_END], state, binding, duration))
+        except CogarchError:
+            return None  # a value the replay cannot evaluate: leave it to the dispatch check
+        return None
+
+    def _replan_now(self, reason: str, broken: _Step | None) -> None:
+        """Cancel every running action (the broken one as failed) and replan at once."""
+        if broken is not None:
+            self.runtime.component(broken.component).cancel()
+            self._step_failed(broken, reason)
+        self._cancel_running(f"replanning: {reason}")
+        self._replan_reason = reason
+        self._replan()
 
     # ------------------------------------------------------------------------ execution
     def _apply_timed_literals(self) -> None:
@@ -484,6 +572,14 @@ class Executive(Component):
         return conditions.unsatisfied(step.action.conditions[timing], self.kb, binding)
 
     def _apply(self, step: _Step, timing: str) -> list[tuple[str, str, tuple[str, ...], Any]]:
+        self._applying = True
+        try:
+            return self._apply_effects(step, timing)
+        finally:
+            self._applying = False
+
+    def _apply_effects(self, step: _Step, timing: str
+                       ) -> list[tuple[str, str, tuple[str, ...], Any]]:
         action = step.action
         binding = action.bind(step.planned.args)
         duration = step.planned.duration if action.durative else None
@@ -502,6 +598,13 @@ class Executive(Component):
         return undo
 
     def _undo(self, step: _Step) -> None:
+        self._applying = True
+        try:
+            self._undo_effects(step)
+        finally:
+            self._applying = False
+
+    def _undo_effects(self, step: _Step) -> None:
         for kind, name, args, before in reversed(step.undo):
             if kind == "added":
                 self.kb.remove_fact(name, *args)
@@ -522,3 +625,14 @@ class Executive(Component):
         self._trace.append(record)
         for listener in list(self._listeners):
             listener(record)
+
+
+def _apply_to(state: Any, changes: list[conditions.Change]) -> None:
+    """Apply effect changes to a StateSnapshot (deletes before adds)."""
+    for change in conditions.order_changes(changes):
+        if change.kind == "add":
+            state.facts.setdefault(change.name, set()).add(change.arguments)
+        elif change.kind == "delete":
+            state.facts.get(change.name, set()).discard(change.arguments)
+        else:
+            state.functions[(change.name, change.arguments)] = change.value
