@@ -76,3 +76,17 @@ def test_changes_that_do_not_touch_the_plan_leave_it_running():
     kb.add_fact("(lights_on hall)")
     runtime.run(duration=60, until=lambda: executive.status.finished)
     assert executive.status is ExecutiveStatus.SUCCEEDED and not records(executive, "replan")
+
+
+def test_execute_simulate_shows_running_actions_progress(capsys):
+    from cogarch.cli import main
+
+    code = main(["execute", "--simulate", str(DATA / "temporal_domain.pddl"),
+                 str(DATA / "temporal_problem.pddl")])
+    lines = capsys.readouterr().out.splitlines()
+    assert code == 0
+    progress = [line for line in lines if "running (move tiago hall kitchen)" in line]
+    assert len(progress) == 4  # one a simulated second over the 4 s move
+    fractions = [int(line.rsplit(" ", 1)[1].rstrip("%")) for line in progress]
+    assert fractions == sorted(fractions) and 0 < fractions[0] < fractions[-1] < 100
+    assert any("timed literal (door_open hall kitchen)" in line for line in lines)

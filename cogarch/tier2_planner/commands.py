@@ -149,6 +149,10 @@ def _execute(args: argparse.Namespace) -> int:
     if args.stddev < 0:
         raise ConfigError(f"expected a spread >= 0, got {args.stddev}", key="--stddev")
     domain, kb, planner = _load(args)
+    if planner.engine != "auto":  # a forced engine lacking a feature: exit 2 before running
+        from cogarch.tier2_planner.up_problem import build_problem
+
+        planner.engine_for(build_problem(domain, kb))
 
     def show(record: dict) -> None:
         if args.json:

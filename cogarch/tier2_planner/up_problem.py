@@ -150,13 +150,12 @@ class StateSnapshot:
     applied to (the conditions.State protocol), independent of later KB changes."""
 
     def __init__(self, kb: KnowledgeBase) -> None:
-        self.facts: dict[str, set[tuple[str, ...]]] = {}
-        for predicate, *args in kb.facts():
-            self.facts.setdefault(predicate, set()).add(tuple(args))
-        self.functions = dict(kb.function_values())
+        # Unsorted copies (the executive takes one per knowledge change, every tick at worst).
+        self.facts: dict[str, set[tuple[str, ...]]] = {
+            p: set(kb.fact_arguments(p)) for p in kb.domain.predicates}
+        self.functions = kb.function_values()
         self.goals = kb.goal_expressions
-        self._kb_objects = {t: kb.objects_of(t) for t in kb.domain.types}
-        self._kb = kb
+        self._kb = kb  # objects only: they do not change while a plan is replayed
 
     def has_fact(self, predicate: str, arguments: tuple[str, ...]) -> bool:
         return arguments in self.facts.get(predicate, ())
@@ -165,8 +164,7 @@ class StateSnapshot:
         return self.functions.get((name, arguments))
 
     def objects_of(self, type_name: str) -> list[str]:
-        found = self._kb_objects.get(type_name)
-        return found if found is not None else self._kb.objects_of(type_name)
+        return self._kb.objects_of(type_name)
 
 
 def _check_durations(domain: Domain, kb: KnowledgeBase) -> None:
