@@ -160,11 +160,16 @@ def _children(pid: int) -> list[int]:
 
 
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to find the engine process")
-@pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
-def test_an_interrupted_plan_exits_with_one_line_and_no_engine_left(sig: int, code: int) -> None:
+@pytest.mark.parametrize("command, sig, code", [
+    (["plan", "--engine", "kairos"], signal.SIGTERM, 143),
+    (["plan", "--engine", "kairos"], signal.SIGINT, 130),
+    (["execute", "--simulate"], signal.SIGTERM, 143),  # auto: fast-downward's processes
+])
+def test_an_interrupted_plan_exits_with_one_line_and_no_engine_left(command: list[str],
+                                                                    sig: int, code: int) -> None:
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
     process = subprocess.Popen(
-        [sys.executable, "-m", "cogarch.cli", "plan", "--engine", "kairos",
+        [sys.executable, "-m", "cogarch.cli", *command,
          str(DATA / "driverlog_domain.pddl"), str(DATA / "driverlog_large.pddl")],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     deadline = time.monotonic() + 120
@@ -174,6 +179,7 @@ def test_an_interrupted_plan_exits_with_one_line_and_no_engine_left(sig: int, co
         engines = _children(process.pid)
     assert engines, "the engine process never started"
     time.sleep(0.5)
+    engines += [g for pid in engines for g in _children(pid)]  # what the engine started
     process.send_signal(sig)
     _, err = process.communicate(timeout=30)
     assert process.returncode == code, err

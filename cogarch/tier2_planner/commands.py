@@ -113,13 +113,14 @@ def _load(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     kb.load_problem(args.files[-1])
     if not kb.goals:
         raise ConfigError("the problem has no (:goal ...)", file=args.files[-1])
-    return domain, kb, Planner(args.engine, timeout=args.timeout)
+    planner = Planner(args.engine, timeout=args.timeout)
+    planner.in_child = True  # so that Ctrl-C and SIGTERM end the engine at once
+    return domain, kb, planner
 
 
 def _plan(args: argparse.Namespace) -> int:
     domain, kb, planner = _load(args)
-    # In a child process of its own group, so an interruption ends every engine process.
-    result = planner.start(domain, kb, background=True).wait()
+    result = planner.plan(domain, kb)  # in a child process of its own group (see _load)
     if args.json:
         print(json.dumps(result.to_json(), indent=2))
     elif result.ok:

@@ -156,6 +156,9 @@ class Planner:
         self.options = {**ENGINE_DEFAULTS.get(engine, {}), **self.user_options}
         self.validate = validate
         self.kill_grace = kill_grace
+        #: Plan in a child process even without a timeout (the command line does: an engine
+        #: busy in native code would otherwise not see Ctrl-C or SIGTERM until it returns).
+        self.in_child = False
         self._installed: list[str] | None = None
 
     def plan(self, domain: Domain, kb: KnowledgeBase) -> PlanResult:
@@ -187,7 +190,7 @@ class Planner:
         options = {**ENGINE_DEFAULTS.get(engine, {}), **self.user_options}
         unmet = kb.unmet_goals()
         if background is None:
-            background = self.timeout is not None
+            background = self.timeout is not None or self.in_child
         if not background or not _can_fork():
             result = _solve(problem, engine, options, self.timeout, self.validate)
             return PlanningJob.finished(self._finish(result, started, unmet, engine, reason))
