@@ -15,9 +15,9 @@ TEMPORAL, NUMERIC, COSTS, CLASSICAL, LARGE_CLASSICAL = (
     "temporal", "numeric", "costs", "classical", "large classical")
 
 #: A classical problem with at least this many objects is "large": there fast-downward's
-#: grounding and search beat kairos (driverlog with 148 objects: fast-downward plans, kairos
-#: times out), while on small ones kairos's in-process start wins (the elevator: 29 ms
-#: against 208 ms).
+#: grounding and search beat kairos (driverlog with 158 objects: fast-downward plans in
+#: 105 s on a loaded machine, kairos not within 150 s), while on small ones kairos's
+#: in-process start wins (the elevator: 29 ms against 208 ms).
 LARGE_OBJECTS = 60
 
 #: Kind -> engines, best first, with why (what the portfolio benchmark measured).
@@ -30,7 +30,7 @@ PREFERENCES: dict[str, tuple[tuple[str, ...], str]] = {
                 "kairos was fastest on small classical problems (no process start)"),
     LARGE_CLASSICAL: (("fast-downward", "kairos", "enhsp"),
                       f"fast-downward plans large classical problems (>= {LARGE_OBJECTS} "
-                      f"objects) that kairos does not within 30 s"),
+                      f"objects) that kairos does not within 150 s"),
 }
 
 #: Features an engine may lack yet still plan: UP types integer action costs read from PDDL

@@ -215,7 +215,7 @@ def _planned_problem_class(base: type) -> type:
 
         def initial_values(self):  # type: ignore[no-untyped-def]
             # UP's version enumerates every grounding of every fluent to fill in defaults
-            # (26 000 for the 148-object driverlog instance: most of the PDDL writing time of
+            # (26 000 for the 158-object driverlog instance: most of the PDDL writing time of
             # both kairos and fast-downward) and stores them all among the explicit values,
             # which then slows validation too. The PDDL writers only write true and numeric
             # values, and a problem built here sets every one of those explicitly; fluents
