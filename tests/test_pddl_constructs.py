@@ -162,8 +162,9 @@ def _children(pid: int) -> list[int]:
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to find the engine process")
 @pytest.mark.parametrize("command, sig, code", [
     (["plan", "--engine", "kairos"], signal.SIGTERM, 143),
-    (["plan", "--engine", "kairos"], signal.SIGINT, 130),
-    (["execute", "--simulate"], signal.SIGTERM, 143),  # auto: fast-downward's processes
+    pytest.param(["plan", "--engine", "kairos"], signal.SIGINT, 130, marks=pytest.mark.slow),
+    pytest.param(["execute", "--simulate"], signal.SIGTERM, 143,  # fast-downward's processes
+                 marks=pytest.mark.slow),
 ])
 def test_an_interrupted_plan_exits_with_one_line_and_no_engine_left(command: list[str],
                                                                     sig: int, code: int) -> None:
