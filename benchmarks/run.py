@@ -28,6 +28,8 @@ BENCHMARKS = [
     "bench_fsm",
     "bench_sim",
     "bench_planner",
+    "bench_portfolio",
+    "bench_executive",
     "bench_simulation",
     "bench_elevator",
     "bench_ros",

@@ -127,8 +127,9 @@ def test_fast_downward_plans_a_classical_domain():
 ])
 def test_engine_unable_to_plan_a_problem_says_why(corpus, where, domain_file, problem_file):
     domain, kb = loaded(corpus(where), domain_file, problem_file)
-    result = Planner("fast-downward").plan(domain, kb)
-    assert result.status == "error" and "continuous_time" in result.message
+    with pytest.raises(ConfigError, match=r"engine 'fast-downward' cannot plan this temporal "
+                                          r"problem: it lacks .*continuous_time"):
+        Planner("fast-downward").plan(domain, kb)
 
 
 def test_unknown_engine_and_bad_timeout_are_config_errors():

@@ -29,6 +29,7 @@ def quiet_environment() -> Any:
 
     env = get_environment()
     env.credits_stream = None
+    env.error_used_name = False
     if "kairos" not in env.factory.engines:
         try:
             import up_kairos
@@ -44,7 +45,7 @@ def base_problem(domain: Domain, metric: str | None = None) -> up_model.Problem:
     Raises:
         ConfigError: unified-planning cannot read the merged domain.
     """
-    text = domain.to_pddl()
+    text = domain.to_pddl(for_engines=True)
     key = (text, metric)
     with _CACHE_LOCK:
         cached = _BASE_CACHE.get(key)
@@ -72,8 +73,9 @@ def base_problem(domain: Domain, metric: str | None = None) -> up_model.Problem:
     return problem
 
 
-def build_problem(domain: Domain, kb: KnowledgeBase) -> up_model.Problem:
-    """A UP problem with the KB's objects, facts, function values and goals.
+def build_problem(domain: Domain, kb: KnowledgeBase, elapsed: float = 0.0) -> up_model.Problem:
+    """A UP problem with the KB's objects, facts, function values, goals and timed literals
+    (those after ``elapsed`` seconds, shifted to start from now).
 
     Raises:
         ConfigError: no goals, or a numeric function the domain uses has no value.
@@ -93,7 +95,10 @@ def build_problem(domain: Domain, kb: KnowledgeBase) -> up_model.Problem:
         if up_type is None:  # an untyped domain: UP made a single "object" type, or none
             up_type = types.get("object") or env.type_manager.UserType("object")
         obj = Object(name, up_type, env)
-        problem.add_object(obj)
+        with warnings.catch_warnings():
+            # An object named as a type is legal PDDL; UP warns when error_used_name is off.
+            warnings.simplefilter("ignore", UserWarning)
+            problem.add_object(obj)
         objects[name] = obj
     fluents = {f.name: f for f in problem.fluents}
     true = em.TRUE()
@@ -116,18 +121,83 @@ def build_problem(domain: Domain, kb: KnowledgeBase) -> up_model.Problem:
     if not goals:
         raise ConfigError("no goals to plan for: set goals first (set_goals or a problem's "
                           ":goal)")
+    _check_durations(domain, kb)
     translator = _Expressions(problem, objects, fluents)
+    if kb.timed_literals:
+        from unified_planning.model import GlobalStartTiming
+
+        for time, literal in kb.timed_literals:
+            if time <= elapsed:
+                continue  # already happened: it is in the facts now
+            positive = literal[0] != "not"
+            atom = literal if positive else literal[1]
+            problem.add_timed_effect(
+                GlobalStartTiming(Fraction(repr(time - elapsed))),
+                translator.condition(atom, {}), em.TRUE() if positive else em.FALSE())
     for goal in goals:
         problem.add_goal(translator.condition(goal, {}))
     problem.__class__ = _planned_problem_class(type(problem))
+    # Engine action copies (of actions with (either ...) parameters) -> the user's actions,
+    # read when the plan is converted back (in the engine's process too: it is forked).
+    problem.__dict__["_cogarch_actions"] = domain.engine_actions()
+    # The state planned from, for checking long sequential plans (see planner._validate).
+    problem.__dict__["_cogarch_state"] = (domain, StateSnapshot(kb))
     return problem
+
+
+class StateSnapshot:
+    """A copy of a knowledge base's facts, function values and goals that effects can be
+    applied to (the conditions.State protocol), independent of later KB changes."""
+
+    def __init__(self, kb: KnowledgeBase) -> None:
+        # Unsorted copies (the executive takes one per knowledge change, every tick at worst).
+        self.facts: dict[str, set[tuple[str, ...]]] = {
+            p: set(kb.fact_arguments(p)) for p in kb.domain.predicates}
+        self.functions = kb.function_values()
+        self.goals = kb.goal_expressions
+        self._kb = kb  # objects only: they do not change while a plan is replayed
+
+    def has_fact(self, predicate: str, arguments: tuple[str, ...]) -> bool:
+        return arguments in self.facts.get(predicate, ())
+
+    def function_value(self, name: str, arguments: tuple[str, ...]) -> float | None:
+        return self.functions.get((name, arguments))
+
+    def objects_of(self, type_name: str) -> list[str]:
+        return self._kb.objects_of(type_name)
+
+
+def _check_durations(domain: Domain, kb: KnowledgeBase) -> None:
+    """Refuse a duration that is one function with a negative value in the knowledge base
+    (engines fail on it with an internal error); a negative number is refused at load.
+
+    Raises:
+        ConfigError: naming the action and the value.
+    """
+    for action in domain.actions.values():
+        for op, bound in action.duration_constraints:
+            if op == "<=" or not isinstance(bound, SList) or bound.head not in domain.functions:
+                continue
+            for (name, args), value in kb.function_values().items():
+                if name == bound.head and value < 0:
+                    raise ConfigError(
+                        f"durative action '{action.name}' ({action.source}): its duration "
+                        f"{_text(bound)} is "
+                        f"negative for ({' '.join([name, *args])}) = {value:g}; a duration is "
+                        f">= 0 seconds")
+
+
+def _text(expr: SExpr) -> str:
+    from cogarch.tier2_planner.pddl_syntax import to_text
+
+    return to_text(expr)
 
 
 _PLANNED_CLASSES: dict[type, type] = {}
 
 
 def _planned_problem_class(base: type) -> type:
-    """``base`` with ``kind`` computed once.
+    """``base`` with ``kind`` computed once and ``initial_values`` without the defaults.
 
     UP recomputes ``Problem.kind`` (a walk over every action, goal and initial value) each
     time it is read, and one solve plus validation reads it over a dozen times: most of a
@@ -143,7 +213,25 @@ def _planned_problem_class(base: type) -> type:
                 self.__dict__["_cogarch_kind"] = found
             return found
 
-        cached = type(f"Planned{base.__name__}", (base,), {"kind": property(kind)})
+        def initial_values(self):  # type: ignore[no-untyped-def]
+            # UP's version enumerates every grounding of every fluent to fill in defaults
+            # (26 000 for the 158-object driverlog instance: most of the PDDL writing time of
+            # both kairos and fast-downward) and stores them all among the explicit values,
+            # which then slows validation too. The PDDL writers only write true and numeric
+            # values, and a problem built here sets every one of those explicitly; fluents
+            # whose default is not false still get UP's full treatment.
+            found = dict(self.explicit_initial_values)
+            for fluent, default in self.fluents_defaults.items():
+                if default.is_false():
+                    continue
+                from unified_planning.model.fluent import get_all_fluent_exp
+
+                for exp in get_all_fluent_exp(self, fluent):
+                    found.setdefault(exp, default)
+            return found
+
+        cached = type(f"Planned{base.__name__}", (base,),
+                      {"kind": property(kind), "initial_values": property(initial_values)})
         _PLANNED_CLASSES[base] = cached
     return cached
 
