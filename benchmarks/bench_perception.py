@@ -62,7 +62,8 @@ def run(quick: bool = False) -> list[dict]:
 
     from cogarch.tier4_skills.people.camera_pipeline import CameraPeoplePipeline
     from cogarch.tier4_skills.people.models import fetch_models
-    from cogarch.tier4_skills.people.person_detector import HogPersonDetector
+    from cogarch.tier4_skills.people.person_detector import (HogPersonDetector,
+                                                             make_person_detector)
     from cogarch.tier4_skills.people.projection import CameraIntrinsics, torso_point
 
     torch.set_num_threads(1)
@@ -90,11 +91,26 @@ def run(quick: bool = False) -> list[dict]:
     whole_s, whole_wall = _median_seconds(lambda: pipeline.detect(frame), repeats)
     frame_person_s, _ = _median_seconds(lambda: detector.detect(frame), repeats)
     rows.append({"benchmark": f"whole pipeline, 640x480, {len(found)} people / {faces} faces "
-                              "(person + faces + moods + fusion, 1 thread, CPU time)",
+                              "(person incl. every far tile + faces + moods + fusion, "
+                              "1 thread, CPU time)",
                  "measured": round(1 / whole_s, 1), "unit": "fps", "target": ">= 10 fps",
                  "passed": 1 / whole_s >= 10 and faces == 3,
                  "reference": f"wall clock {1 / whole_wall:.1f} fps; person detector alone on "
                               f"this frame {frame_person_s * 1e3:.1f} ms"})
+
+    # A video stream reads one far tile per frame in turn (the tracker bridges the sweep).
+    cycling = CameraPeoplePipeline(make_person_detector("ssdlite", models_dir=cache,
+                                                        far_search="cycle"), models_dir=cache)
+    cycle_s, cycle_wall = _median_seconds(lambda: cycling.detect(frame), repeats)
+    plain = CameraPeoplePipeline(make_person_detector("ssdlite", models_dir=cache,
+                                                      far_search="off"), models_dir=cache)
+    plain_s, _ = _median_seconds(lambda: plain.detect(frame), repeats)
+    rows.append({"benchmark": "whole pipeline, 640x480, far tiles one per frame (video "
+                              "stream, far_search='cycle', 1 thread, CPU time)",
+                 "measured": round(1 / cycle_s, 1), "unit": "fps", "target": ">= 10 fps",
+                 "passed": 1 / cycle_s >= 10,
+                 "reference": f"wall clock {1 / cycle_wall:.1f} fps; without the far pass "
+                              f"{1 / plain_s:.1f} fps"})
 
     gray = cv2.cvtColor(frame, cv2.COLOR_RGB2GRAY)
     boxes = [p.face for p in found if p.face is not None]

@@ -24,6 +24,7 @@ BENCHMARKS = [
     "bench_runtime",
     "bench_navigation",
     "bench_perception",
+    "bench_people_distance",
     "bench_transport",
     "bench_fsm",
     "bench_sim",
