@@ -9,7 +9,8 @@ from typing import Any
 import numpy as np
 
 from cogarch.tier4_skills.people.face_detector import HaarFaceDetector
-from cogarch.tier4_skills.people.fusion import PersonDetection, fuse, head_region
+from cogarch.tier4_skills.people.fusion import PersonDetection, face_search_region, fuse
+from cogarch.tier4_skills.people.mood_belief import FACE_SCORE_KEY, FACE_SIZE_KEY
 from cogarch.tier4_skills.people.mood_detector import MoodDetector
 from cogarch.tier4_skills.people.observations import PersonObservation
 from cogarch.tier4_skills.people.person_detector import PersonDetector, make_person_detector
@@ -23,7 +24,8 @@ FACE_SEARCH_MODES = ("people", "frame")
 class CameraPeoplePipeline:
     """Runs person detection, face detection, mood reading, fusion and the 3D step on a frame.
 
-    Faces are searched in the head region of each person box, scaled to the box (a face is
+    Faces are searched round the head region of each person box (wide enough to hold whole
+    any face whose centre is in it: fusion matches a face by its centre), scaled to the box (a face is
     ``min_face_fraction`` to ``max_face_fraction`` of the person's width: a head is about
     0.16 m wide, a frontal person's box 0.45-0.8 m), which costs a small fraction of a
     whole-frame search; ``face_search="frame"`` also looks everywhere and turns
@@ -85,22 +87,23 @@ class CameraPeoplePipeline:
                                  f"registered to the {image.shape[1]} x {image.shape[0]} image")
         people = self.person_detector.detect(image)
         gray = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
-        faces = []
-        for person in people:
-            width = person.width
-            for face in self.face_detector.detect(
-                    gray, head_region(person.box, self.head_fraction),
-                    min_size=self.min_face_fraction * width,
-                    max_size=self.max_face_fraction * width):
+        faces: list[tuple[float, float, float, float]] = []
+        scores: list[float | None] = []
+        searches = [(face_search_region(p.box, self.head_fraction,
+                                        self.max_face_fraction * p.width),
+                     self.min_face_fraction * p.width, self.max_face_fraction * p.width)
+                    for p in people]
+        if self.face_search == "frame":
+            searches.append((None, None, None))
+        for region, smallest, largest in searches:
+            for face, score in self._faces(gray, region, smallest, largest):
                 if not any(_same_face(face, f) for f in faces):
                     faces.append(face)
-        if self.face_search == "frame":
-            faces += [f for f in self.face_detector.detect(gray)
-                      if not any(_same_face(f, g) for g in faces)]
+                    scores.append(score)
         moods = self.mood_detector.read(gray, faces)
         fused = fuse(people, faces, moods, head_fraction=self.head_fraction,
                      faces_make_people=self.face_search == "frame",
-                     image_size=(image.shape[1], image.shape[0]))
+                     image_size=(image.shape[1], image.shape[0]), face_scores=scores)
         if depth is None:
             return fused
         out = []
@@ -108,6 +111,14 @@ class CameraPeoplePipeline:
             point = torso_point(depth, person.box, intrinsics)  # type: ignore[arg-type]
             out.append(replace(person, position=None if point is None else optical_to_body(point)))
         return out
+
+    def _faces(self, gray: np.ndarray, region: Any, smallest: float | None,
+               largest: float | None) -> list[tuple[Any, float | None]]:
+        scored = getattr(self.face_detector, "detect_scored", None)
+        if scored is not None:
+            return list(scored(gray, region, min_size=smallest, max_size=largest))
+        return [(f, None) for f in self.face_detector.detect(gray, region, min_size=smallest,
+                                                             max_size=largest)]
 
     def observations(self, detections: list[PersonDetection], stamp: float,
                      **extra: Any) -> list[PersonObservation]:
@@ -128,8 +139,19 @@ def observations_from(detections: list[PersonDetection], frame: str, stamp: floa
     return [PersonObservation(
         position=d.position, frame=frame, stamp=stamp, confidence=d.score,
         mood=d.mood, mood_probabilities=d.mood_probabilities, box=d.box,
-        facing_robot=d.face is not None, extra=dict(extra))
+        facing_robot=d.face is not None, extra={**extra, **_face_quality(d)})
         for d in detections if d.position is not None]
+
+
+def _face_quality(detection: PersonDetection) -> dict[str, float]:
+    # What the tracker's mood gates read (see mood_belief.MoodGates).
+    if detection.face is None:
+        return {}
+    quality = {FACE_SIZE_KEY: float(min(detection.face[2] - detection.face[0],
+                                        detection.face[3] - detection.face[1]))}
+    if detection.face_score is not None:
+        quality[FACE_SCORE_KEY] = float(detection.face_score)
+    return quality
 
 
 def _same_face(a: tuple[float, ...], b: tuple[float, ...]) -> bool:

@@ -41,6 +41,9 @@ def register_perceive(subparsers: Any) -> None:
     parser.add_argument("--face-search", choices=("people", "frame"), default="people",
                         help="look for faces in person boxes only (default) or in the whole "
                              "frame too (faces outside person boxes become people)")
+    parser.add_argument("--keep-going", action="store_true",
+                        help="a damaged image (or one of a folder) is reported and the rest "
+                             "still exit 0 (a truncated image is read as far as it goes)")
     parser.add_argument("--every", type=int, default=1, help="video: process every Nth frame")
     parser.add_argument("--max-frames", type=int, help="video: stop after this many frames")
     parser.set_defaults(handler=run_perceive)
@@ -96,6 +99,8 @@ def run_perceive(args: argparse.Namespace) -> int:
         raise ConfigError("no such image, video or folder", file=str(source))
     if args.every < 1:
         raise ConfigError(f"must be at least 1, got {args.every}", key="--every")
+    _check_score_threshold(args)
+    _check_out(args, source)
     depth, intrinsics = _depth_input(args, source)
     options: dict[str, Any] = {"score_threshold": args.score_threshold}
     if args.detector == "onnx":
@@ -107,16 +112,21 @@ def run_perceive(args: argparse.Namespace) -> int:
     pipeline = CameraPeoplePipeline(make_person_detector(args.detector, **options),
                                     models_dir=args.models_dir, face_search=args.face_search)
     records: list[dict[str, Any]] = []
+    failed: list[str] = []
     if source.is_dir():
         images = sorted(p for p in source.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
         if not images:
             raise ConfigError(f"no images ({', '.join(IMAGE_SUFFIXES)}) in this folder",
                               file=str(source))
         out_dir = Path(args.out) if args.out else None
-        if out_dir is not None:
-            out_dir.mkdir(parents=True, exist_ok=True)
         for path in images:
-            image = _read_image(path)
+            # One bad file must not throw away the others' results.
+            try:
+                image = _read_image(path, args.keep_going)
+            except ConfigError as exc:
+                print(f"cogarch perceive: {exc}", file=sys.stderr)
+                failed.append(str(path))
+                continue
             people = pipeline.detect(image)
             records.append(_record(str(path), None, people))
             if out_dir is not None:
@@ -124,7 +134,7 @@ def run_perceive(args: argparse.Namespace) -> int:
     elif source.suffix.lower() in VIDEO_SUFFIXES:
         records = _perceive_video(pipeline, source, args)
     else:
-        image = _read_image(source)
+        image = _read_image(source, args.keep_going)
         if depth is not None and depth.shape != image.shape[:2]:
             raise ConfigError(f"depth image is {depth.shape[1]} x {depth.shape[0]}, the image "
                               f"{image.shape[1]} x {image.shape[0]}: it must be registered "
@@ -136,7 +146,48 @@ def run_perceive(args: argparse.Namespace) -> int:
     # One image gives one JSON object; a folder or a video a list, however many it holds.
     _report(records, args.json, single=not source.is_dir()
             and source.suffix.lower() not in VIDEO_SUFFIXES)
+    if failed:
+        print(f"cogarch perceive: {len(failed)} of {len(failed) + len(records)} images could "
+              f"not be read: {', '.join(failed)}", file=sys.stderr)
+        return 0 if args.keep_going else 1
     return 0
+
+
+def _check_score_threshold(args: argparse.Namespace) -> None:
+    from cogarch.tier4_skills.people.person_detector import (SSDLITE_SCORE_FLOOR,
+                                                             check_score_threshold)
+
+    floor = SSDLITE_SCORE_FLOOR if args.detector == "ssdlite" else 0.0
+    try:
+        check_score_threshold(args.score_threshold, floor)
+    except ValueError as exc:
+        raise ConfigError(str(exc), key="--score-threshold") from exc
+
+
+def _check_out(args: argparse.Namespace, source: Path) -> None:
+    """Refuse an --out that cannot be written, before any work is done."""
+    import cv2
+
+    if not args.out:
+        return
+    out = Path(args.out)
+    video = source.suffix.lower() in VIDEO_SUFFIXES and not source.is_dir()
+    if source.is_dir() or (video and out.suffix.lower() not in VIDEO_SUFFIXES):
+        if out.exists() and not out.is_dir():
+            raise ConfigError("--out must be a folder here (annotated images go into it), "
+                              "and this is a file", file=str(out))
+        if out.suffix.lower() in IMAGE_SUFFIXES:
+            raise ConfigError("--out must be a folder here (annotated images go into it), "
+                              "not an image file name", file=str(out))
+        return
+    if video:
+        return
+    if out.is_dir():
+        raise ConfigError("--out names an existing folder; give an image file name "
+                          f"({', '.join(IMAGE_SUFFIXES)})", file=str(out))
+    if out.suffix.lower() not in IMAGE_SUFFIXES or not cv2.haveImageWriter(str(out)):
+        raise ConfigError(f"--out must be an image file ({', '.join(IMAGE_SUFFIXES)}), "
+                          f"'{out.suffix or 'no extension'}' is not one", file=str(out))
 
 
 def _depth_input(args: argparse.Namespace, source: Path) -> tuple[Any, Any]:
@@ -174,22 +225,50 @@ def _depth_input(args: argparse.Namespace, source: Path) -> tuple[Any, Any]:
     return depth_in_metres(raw, args.depth_scale), intrinsics
 
 
-def _read_image(path: Path) -> Any:
+def _read_image(path: Path, keep_going: bool = False) -> Any:
+    """An image file as RGB; a truncated JPEG or PNG is an error unless ``keep_going``."""
     import cv2
+    import numpy as np
 
-    image = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise ConfigError(f"cannot read this image ({exc.strerror})", file=str(path)) from exc
+    damage = _damage(data)
+    if damage and not keep_going:
+        raise ConfigError(f"the image is damaged ({damage}); --keep-going reads what is there",
+                          file=str(path))
+    image = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
     if image is None:
-        raise ConfigError("cannot read this image (not an image file?)", file=str(path))
+        raise ConfigError("cannot read this image (not an image file, or damaged)",
+                          file=str(path))
+    if damage:
+        print(f"cogarch perceive: {path}: the image is damaged ({damage}); reading what is "
+              "there", file=sys.stderr)
     return cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
+
+
+def _damage(data: bytes) -> str | None:
+    """Why an encoded image is incomplete, for the formats that say where they end."""
+    # OpenCV decodes a truncated JPEG into grey rows with only a warning on stderr.
+    if data[:3] == b"\xff\xd8\xff" and b"\xff\xd9" not in data[-64:]:
+        return "truncated JPEG: no end-of-image marker"
+    if data[:8] == b"\x89PNG\r\n\x1a\n" and b"IEND" not in data[-32:]:
+        return "truncated PNG: no IEND chunk"
+    return None
 
 
 def _write_image(path: Path, rgb: Any) -> None:
     import cv2
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    if not cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)):
+    ok, encoded = cv2.imencode(path.suffix or ".png", cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR))
+    if not ok:
         raise ConfigError("cannot write the annotated image here (unknown image suffix?)",
                           file=str(path))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    partial = path.with_name(path.name + ".part")
+    partial.write_bytes(encoded.tobytes())
+    partial.replace(path)  # a reader never sees half an image
 
 
 def _perceive_video(pipeline: Any, source: Path, args: argparse.Namespace) -> list[dict[str, Any]]:

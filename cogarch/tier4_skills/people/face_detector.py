@@ -45,7 +45,18 @@ class HaarFaceDetector:
 
     def detect(self, gray: np.ndarray, region: Box | None = None,
                min_size: float | None = None, max_size: float | None = None) -> list[Box]:
-        """Faces in a gray uint8 image, as (x1, y1, x2, y2) boxes in its pixels.
+        """Faces in a gray uint8 image, as (x1, y1, x2, y2) boxes in its pixels (see
+        :meth:`detect_scored` for the arguments)."""
+        return [box for box, _ in self.detect_scored(gray, region, min_size, max_size)]
+
+    def detect_scored(self, gray: np.ndarray, region: Box | None = None,
+                      min_size: float | None = None, max_size: float | None = None
+                      ) -> list[tuple[Box, float]]:
+        """Faces with a confidence in [0, 1), from how many overlapping windows found them.
+
+        The cascade accepts a face seen by ``min_neighbors`` windows or more; a real face is
+        usually seen by tens, a face-like patch of texture by a few. The confidence is
+        ``n / (n + 10)`` for ``n`` windows: 0.33 at 5, 0.5 at 10, 0.75 at 30.
 
         Args:
             gray: the image (H, W) uint8.
@@ -75,8 +86,10 @@ class HaarFaceDetector:
         largest = (0, 0) if max_size is None else (round(float(max_size) * scale),) * 2
         if max_size is not None and largest[0] < window:
             return []
-        found = self.cascade.detectMultiScale(gray, scaleFactor=self.scale_factor,
-                                              minNeighbors=self.min_neighbors,
-                                              minSize=(window, window), maxSize=largest)
-        return [(x0 + x / scale, y0 + y / scale, x0 + (x + w) / scale, y0 + (y + h) / scale)
-                for x, y, w, h in np.asarray(found).reshape(-1, 4).tolist()]
+        found, windows = self.cascade.detectMultiScale2(
+            gray, scaleFactor=self.scale_factor, minNeighbors=self.min_neighbors,
+            minSize=(window, window), maxSize=largest)
+        return [((x0 + x / scale, y0 + y / scale, x0 + (x + w) / scale, y0 + (y + h) / scale),
+                 n / (n + 10.0))
+                for (x, y, w, h), n in zip(np.asarray(found).reshape(-1, 4).tolist(),
+                                           np.asarray(windows).reshape(-1).tolist())]

@@ -17,6 +17,7 @@ class PersonDetection:
         box: person box (x1, y1, x2, y2) in pixels.
         score: detector score in [0, 1].
         face: the face box, or None when no face was associated (the mood is then unknown).
+        face_score: the face detector's confidence in [0, 1], when it gives one.
         mood: the face's mood, or None without a face.
         mood_probabilities: probability per mood, with a face.
         emotions: probability per FER expression, with a face.
@@ -31,6 +32,7 @@ class PersonDetection:
     mood_probabilities: dict[str, float] | None = None
     emotions: dict[str, float] | None = None
     position: tuple[float, float, float] | None = None
+    face_score: float | None = None
 
     def to_dict(self) -> dict[str, object]:
         """A JSON-ready dict (rounded to what a camera can tell)."""
@@ -38,6 +40,7 @@ class PersonDetection:
             "box": [round(v, 1) for v in self.box],
             "score": round(self.score, 4),
             "face": None if self.face is None else [round(v, 1) for v in self.face],
+            "face_score": None if self.face_score is None else round(self.face_score, 3),
             "mood": self.mood,
             "mood_probabilities": None if self.mood_probabilities is None else
             {k: round(v, 4) for k, v in self.mood_probabilities.items()},
@@ -52,6 +55,20 @@ def head_region(box: Box, head_fraction: float = 0.5, widen: float = 0.1) -> Box
     x1, y1, x2, y2 = box
     margin = (x2 - x1) * widen
     return (x1 - margin, y1, x2 + margin, y1 + (y2 - y1) * head_fraction)
+
+
+def face_search_region(box: Box, head_fraction: float = 0.5,
+                       max_face: float | None = None) -> Box:
+    """Where to look for the face of a person box: every face whose centre is in the head
+    region (the rule :func:`face_belongs_to` matches by) fits whole in it.
+
+    The head region grows by half the largest face wanted (``max_face`` pixels, default the
+    person's width) on every side; a face detector needs the whole face in the image it reads,
+    so a head-and-shoulders close-up, whose face fills the top of the box, is searched whole.
+    """
+    hx1, hy1, hx2, hy2 = head_region(box, head_fraction)
+    half = 0.5 * (box[2] - box[0] if max_face is None else max_face)
+    return (hx1 - half, hy1 - half, hx2 + half, hy2 + half)
 
 
 def face_belongs_to(face: Box, person: Box, head_fraction: float = 0.5) -> float:
@@ -72,7 +89,8 @@ def face_belongs_to(face: Box, person: Box, head_fraction: float = 0.5) -> float
 def fuse(people: Sequence[Detection], faces: Sequence[Box],
          moods: Sequence[MoodReading] | None = None, *, head_fraction: float = 0.5,
          faces_make_people: bool = False, face_only_score: float = 0.5,
-         image_size: tuple[int, int] | None = None) -> list[PersonDetection]:
+         image_size: tuple[int, int] | None = None,
+         face_scores: Sequence[float | None] | None = None) -> list[PersonDetection]:
     """Associate faces (and their moods) with person boxes, one face per person at most.
 
     Pairs are taken best fit first; a person left without a face has no mood (the tracker
@@ -87,6 +105,7 @@ def fuse(people: Sequence[Detection], faces: Sequence[Box],
             where the body is cut off), with a box grown from the face.
         face_only_score: the score of such a person.
         image_size: (width, height) to clip grown boxes to.
+        face_scores: the face detector's confidence of each face (same order), or None.
 
     Raises:
         ValueError: ``moods`` does not have one reading per face.
@@ -109,6 +128,7 @@ def fuse(people: Sequence[Detection], faces: Sequence[Box],
             return PersonDetection(box, score)
         reading = moods[j] if moods is not None else None
         return PersonDetection(box, score, face=faces[j],
+                               face_score=face_scores[j] if face_scores is not None else None,
                                mood=reading.mood if reading else None,
                                mood_probabilities=reading.probabilities if reading else None,
                                emotions=reading.emotions if reading else None)

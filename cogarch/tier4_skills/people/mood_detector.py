@@ -23,6 +23,12 @@ DEFAULT_MOOD_OF_EMOTION: dict[str, str] = {
 }
 
 
+#: Pixels the ``fer`` package adds round each (squared) face box before reading it.
+FER_OFFSET = 10
+#: Border (pixels) ``fer`` pads the image with, so crops at the edge keep their size.
+FER_PADDING = 40
+
+
 @dataclass(frozen=True)
 class MoodReading:
     """What one face says: the mood, its probabilities and the seven expression probabilities."""
@@ -61,7 +67,8 @@ class MoodDetector:
     Args:
         models_dir: the models cache (default: $COGARCH_MODELS_DIR or ~/.cache/cogarch/models).
         mood_of_emotion: expression -> mood table (default :data:`DEFAULT_MOOD_OF_EMOTION`).
-        face_margin: fraction of the face box added on each side before cropping.
+        face_offset: pixels added on each side of the squared face box before cropping, as
+            the ``fer`` package does (its default, 10).
 
     Raises:
         ModelsMissingError: the weights are not fetched yet.
@@ -70,12 +77,14 @@ class MoodDetector:
 
     def __init__(self, models_dir: str | os.PathLike[str] | None = None,
                  mood_of_emotion: Mapping[str, str] | None = None,
-                 face_margin: float = 0.0) -> None:
+                 face_offset: int = FER_OFFSET) -> None:
         from cogarch.tier4_skills.people.models import mood_model_file
         from cogarch.tier4_skills.people.mood_model import load_model
 
         self.mood_of_emotion = check_mood_mapping(mood_of_emotion or DEFAULT_MOOD_OF_EMOTION)
-        self.face_margin = face_margin
+        if face_offset < 0:
+            raise ValueError(f"face_offset must be >= 0 pixels, got {face_offset}")
+        self.face_offset = int(face_offset)
         self.model = load_model(mood_model_file(models_dir))
         # Column j of the fold matrix sums the expressions of mood j.
         self._fold = np.zeros((len(EMOTIONS), len(MOODS)), dtype=np.float64)
@@ -90,7 +99,7 @@ class MoodDetector:
 
         if not faces:
             return np.zeros((0, len(EMOTIONS)))
-        crops = [self._crop(gray, box) for box in faces]
+        crops = [face_crop(gray, box, self.face_offset) for box in faces]
         with torch.inference_mode():
             out = self.model(torch.from_numpy(preprocess_faces(crops)))
         return out.numpy().astype(np.float64)
@@ -108,11 +117,35 @@ class MoodDetector:
         return readings
 
     def _crop(self, gray: np.ndarray, box: Box) -> np.ndarray:
-        x1, y1, x2, y2 = box
-        mx, my = (x2 - x1) * self.face_margin, (y2 - y1) * self.face_margin
-        h, w = gray.shape
-        c1, r1 = max(0, math.floor(x1 - mx)), max(0, math.floor(y1 - my))
-        c2, r2 = min(w, math.ceil(x2 + mx)), min(h, math.ceil(y2 + my))
-        if c2 <= c1 or r2 <= r1:
-            raise ValueError(f"face box {box} is outside the {w} x {h} image")
-        return gray[r1:r2, c1:c2]
+        return face_crop(gray, box, self.face_offset)
+
+
+def face_crop(gray: np.ndarray, box: Box, offset: int = 10) -> np.ndarray:
+    """The face crop the network was used with in the ``fer`` package.
+
+    The box is made square by lengthening its short side about its centre, grown by
+    ``offset`` pixels on every side, and cut from the image padded by :data:`FER_PADDING`
+    pixels of the mean of its bottom two rows, so a face at the border keeps its size.
+
+    Raises:
+        ValueError: the box is outside the image.
+    """
+    import cv2
+
+    h, w = gray.shape
+    x, y = int(round(box[0])), int(round(box[1]))
+    bw, bh = int(round(box[2] - box[0])), int(round(box[3] - box[1]))
+    if bw <= 0 or bh <= 0 or x >= w or y >= h or x + bw <= 0 or y + bh <= 0:
+        raise ValueError(f"face box {box} is outside the {w} x {h} image")
+    if bh > bw:
+        x -= (bh - bw) // 2
+        bw = bh
+    elif bw > bh:
+        y -= (bw - bh) // 2
+        bh = bw
+    fill = float(gray[max(0, h - 2):h].mean())
+    padded = cv2.copyMakeBorder(gray, FER_PADDING, FER_PADDING, FER_PADDING, FER_PADDING,
+                                cv2.BORDER_CONSTANT, value=fill)
+    x1, y1 = max(0, x - offset + FER_PADDING), max(0, y - offset + FER_PADDING)
+    x2, y2 = x + bw + offset + FER_PADDING, y + bh + offset + FER_PADDING
+    return padded[y1:y2, x1:x2]

@@ -24,9 +24,12 @@ class PeopleDetectorSkill(Component):
 
     The observations come from the simulated people sensor or from the camera pipeline; both
     give :class:`PersonObservation` in some frame of the graph. Each live track is the graph
-    node ``person_k`` of type ``person`` with attributes ``mood``, ``mood_probabilities``
-    (None until a face was seen), ``confidence``, ``last_seen``, ``velocity`` ([vx, vy] in
-    the map frame) and ``mood_observed``, and its pose is the transform arc
+    node ``person_k`` of type ``person`` with attributes ``mood`` (the mood acted on, from the
+    track's mood belief), ``mood_probabilities`` (the belief; None until a face reading
+    counted), ``mood_confidence`` (the belief's probability of ``mood``, 0 until then; see
+    :func:`cogarch.proxemics.zone_radius_of_belief` for what a navigation layer makes of
+    it), ``mood_observed``, ``confidence``, ``last_seen`` and ``velocity`` ([vx, vy] in the
+    map frame), and its pose is the transform arc
     ``map -> person_k`` (the constant-velocity position at the tick, yaw = heading). Tracks
     that go stale are removed from the graph; deactivating the skill removes its people,
     since nobody would keep them current.
@@ -162,6 +165,7 @@ class PeopleDetectorSkill(Component):
             mood_probabilities=(dict(track.mood_probabilities)
                                 if track.mood_probabilities is not None else None),
             mood_observed=track.mood_seen_at is not None,
+            mood_confidence=track.mood_confidence,
             confidence=track.confidence,
             last_seen=track.last_seen,
             velocity=[vx, vy])

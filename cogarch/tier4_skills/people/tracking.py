@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 from cogarch.tier4_skills.people.field_of_view import SensorView
+from cogarch.tier4_skills.people.mood_belief import (FACE_SCORE_KEY, FACE_SIZE_KEY, MoodBelief,
+                                                     MoodFilter)
 from cogarch.tier4_skills.people.observations import MOODS, PersonObservation
 
 if TYPE_CHECKING:
@@ -27,9 +29,13 @@ class PersonTrack:
         velocity: (vx, vy) in m/s (map frame), a constant-velocity estimate.
         heading: yaw (rad): walking direction when moving, else towards the robot when the
             face was seen, else the last heading.
-        mood: the last mood seen; ``DEFAULT_MOOD`` until a face is seen.
-        mood_probabilities: probabilities per mood of the last face seen; None until then.
-        mood_seen_at: time of the last observation with a mood, or None.
+        mood: the mood acted on, from the belief (``DEFAULT_MOOD`` until a face reading
+            counts; then it changes only when the belief clearly moves, and persists while
+            the face is not seen).
+        mood_probabilities: the belief's probability per mood; None until a reading counts.
+        mood_confidence: the belief's probability of ``mood`` (0 until a reading counts).
+        mood_seen_at: time of the last reading that counted, or None.
+        mood_belief: the whole belief (readings counted and rejected...).
         confidence: detector score of the last associated observation.
         first_seen: time of the first observation.
         last_seen: time of the last associated observation.
@@ -49,6 +55,7 @@ class PersonTrack:
     mood: str = DEFAULT_MOOD
     mood_probabilities: dict[str, float] | None = None
     mood_seen_at: float | None = None
+    mood_confidence: float = 0.0
     confidence: float = 1.0
     first_seen: float = 0.0
     last_seen: float = 0.0
@@ -57,6 +64,7 @@ class PersonTrack:
     missed: float = 0.0
     velocity_hold: float = math.inf
     velocity_decay: float | None = None
+    mood_belief: MoodBelief = field(default_factory=MoodBelief)
 
     def predicted(self, stamp: float) -> tuple[float, float, float]:
         """The position at ``stamp``: constant velocity, then a velocity decaying to zero.
@@ -142,6 +150,7 @@ class PeopleTracker:
         max_speed: speeds estimated above this (m/s) are clipped: people do not run indoors,
             and a mis-association must not fling a track across the map.
         map_frame: the frame tracks live in.
+        mood_filter: how face readings become each track's mood belief (gates, hysteresis).
 
     Raises:
         ValueError: a parameter is out of range.
@@ -152,7 +161,8 @@ class PeopleTracker:
                  gate_growth: float = 0.5, max_gate: float = 1.5, alpha: float = 0.5,
                  beta: float = 0.1, velocity_hold: float = 0.5, velocity_decay: float = 1.0,
                  occlusion_radius: float = 0.3, walking_speed: float = 0.2,
-                 max_speed: float = 2.5, map_frame: str = "map") -> None:
+                 max_speed: float = 2.5, map_frame: str = "map",
+                 mood_filter: MoodFilter | None = None) -> None:
         values = {"timeout": timeout, "out_of_view_timeout": out_of_view_timeout,
                   "walker_out_of_view_timeout": walker_out_of_view_timeout,
                   "gate_distance": gate_distance, "gate_growth": gate_growth,
@@ -190,6 +200,7 @@ class PeopleTracker:
         self.walking_speed = walking_speed
         self.max_speed = max_speed
         self.map_frame = map_frame
+        self.mood_filter = mood_filter if mood_filter is not None else MoodFilter()
         self._tracks: dict[str, PersonTrack] = {}
         self._next_id = 1
         self._last_update: float | None = None
@@ -406,18 +417,22 @@ class PeopleTracker:
         self._take_mood(track, obs)
         self._update_heading(track, obs, viewer)
 
-    @staticmethod
-    def _take_mood(track: PersonTrack, obs: PersonObservation) -> None:
+    def _take_mood(self, track: PersonTrack, obs: PersonObservation) -> None:
         if obs.mood is None:
-            return  # no face this frame: the last mood seen persists
+            return  # no face this frame: the belief (and the mood acted on) persists
         if obs.mood not in MOODS:
             raise ValueError(f"observation mood '{obs.mood}' is not one of {MOODS}")
-        track.mood = obs.mood
-        if obs.mood_probabilities is not None:
-            track.mood_probabilities = {m: float(obs.mood_probabilities.get(m, 0.0))
-                                        for m in MOODS}
-        else:
-            track.mood_probabilities = {m: 1.0 if m == obs.mood else 0.0 for m in MOODS}
+        reading = obs.mood_probabilities if obs.mood_probabilities is not None \
+            else {m: 1.0 if m == obs.mood else 0.0 for m in MOODS}
+        size, score = obs.extra.get(FACE_SIZE_KEY), obs.extra.get(FACE_SCORE_KEY)
+        belief = track.mood_belief
+        if not self.mood_filter.update(belief, reading, obs.stamp,
+                                       face_size=None if size is None else float(size),
+                                       face_score=None if score is None else float(score)):
+            return
+        track.mood = belief.mood
+        track.mood_probabilities = dict(belief.probabilities)
+        track.mood_confidence = belief.confidence
         track.mood_seen_at = obs.stamp
 
     def _update_heading(self, track: PersonTrack, obs: PersonObservation,
