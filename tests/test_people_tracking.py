@@ -44,17 +44,24 @@ def test_person_without_a_face_is_neutral_then_keeps_the_last_mood_seen():
     tracker.update([seen(2, 0, 0.0)], 0.0)
     (track,) = tracker.tracks
     assert track.mood == "neutral" and track.mood_probabilities is None
-    tracker.update([seen(2, 0, 0.1, mood="negative",
-                         probabilities={"positive": 0.1, "neutral": 0.2, "negative": 0.7})], 0.1)
-    tracker.update([seen(2, 0, 0.2)], 0.2)  # turned away: no face
+    assert track.mood_confidence == 0.0
+    reading = {"positive": 0.1, "neutral": 0.2, "negative": 0.7}
+    for k in (1, 2, 3):
+        tracker.update([seen(2, 0, 0.1 * k, mood="negative", probabilities=reading)], 0.1 * k)
+    tracker.update([seen(2, 0, 0.4)], 0.4)  # turned away: no face
     (track,) = tracker.tracks
     assert track.mood == "negative"
-    assert track.mood_probabilities == {"positive": 0.1, "neutral": 0.2, "negative": 0.7}
-    assert track.mood_seen_at == 0.1 and track.last_seen == 0.2
-    tracker.update([seen(2, 0, 0.3, mood="positive")], 0.3)
+    probabilities = track.mood_probabilities
+    assert max(probabilities, key=probabilities.get) == "negative"
+    assert sum(probabilities.values()) == pytest.approx(1.0)
+    assert track.mood_confidence == pytest.approx(probabilities["negative"])
+    assert track.mood_seen_at == pytest.approx(0.3) and track.last_seen == 0.4
+    # One sure reading of another mood is not enough to change it; a few are.
+    tracker.update([seen(2, 0, 0.5, mood="positive")], 0.5)
+    assert tracker.tracks[0].mood == "negative"
+    for k in range(6, 10):
+        tracker.update([seen(2, 0, 0.1 * k, mood="positive")], 0.1 * k)
     assert tracker.tracks[0].mood == "positive"
-    assert tracker.tracks[0].mood_probabilities == {"positive": 1.0, "neutral": 0.0,
-                                                    "negative": 0.0}
 
 
 def test_stale_track_is_dropped_and_a_newcomer_gets_a_new_id():
@@ -141,7 +148,9 @@ def test_skill_writes_person_nodes_with_pose_mood_and_velocity():
     assert graph.nodes("person") == ["person_1"]
     node = graph.node("person_1")
     assert node["mood"] == "positive" and node["mood_observed"] is True
-    assert node["mood_probabilities"]["positive"] == 1.0
+    # One sure reading (the simulator's kind) is adopted, with the belief's confidence.
+    assert node["mood_probabilities"]["positive"] == pytest.approx(2 / 3)
+    assert node["mood_confidence"] == pytest.approx(2 / 3)
     assert node["confidence"] == pytest.approx(0.8)
     assert node["last_seen"] == pytest.approx(3.0)
     assert node["velocity"][0] == pytest.approx(-1.0, abs=0.05)

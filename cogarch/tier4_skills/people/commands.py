@@ -109,6 +109,8 @@ def run_perceive(args: argparse.Namespace) -> int:
         options["model"] = args.onnx_model
     elif args.detector != "hog":
         options["models_dir"] = args.models_dir
+        if source.suffix.lower() in VIDEO_SUFFIXES and not source.is_dir():
+            options["far_search"] = "cycle"  # one far tile a frame: the sweep spans frames
     pipeline = CameraPeoplePipeline(make_person_detector(args.detector, **options),
                                     models_dir=args.models_dir, face_search=args.face_search)
     records: list[dict[str, Any]] = []

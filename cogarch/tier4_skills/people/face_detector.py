@@ -10,13 +10,18 @@ Box = tuple[float, float, float, float]
 
 #: Side of the cascade's own detection window (the smallest face it can see unscaled).
 CASCADE_WINDOW = 24
+#: Side (pixels) the smallest face wanted is scaled to before searching. Scaling it down to
+#: the 24-pixel window itself is cheapest but the cascade then misses faces near that size
+#: (two head-and-shoulders close-ups of the astronaut were missed); 36 finds them, at about
+#: twice the cost of the search.
+SEARCH_FACE_PX = 36
 
 
 class HaarFaceDetector:
     """Viola-Jones frontal faces with the cascade that ships in opencv-python.
 
     Search cost grows with the pixels scanned and the number of scales, so a region is first
-    downscaled until the smallest face wanted fills the cascade's 24-pixel window.
+    downscaled until the smallest face wanted is :data:`SEARCH_FACE_PX` pixels wide.
 
     Args:
         scale_factor: image pyramid step.
@@ -77,7 +82,7 @@ class HaarFaceDetector:
                 return []
             gray = gray[y0:y1, x0:x1]
         smallest = max(float(self.min_size), float(min_size or 0.0))
-        scale = min(1.0, CASCADE_WINDOW / smallest)
+        scale = min(1.0, SEARCH_FACE_PX / smallest)
         if scale < 1.0:
             gray = cv2.resize(gray, (max(1, round(gray.shape[1] * scale)),
                                      max(1, round(gray.shape[0] * scale))),

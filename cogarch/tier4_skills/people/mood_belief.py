@@ -94,7 +94,7 @@ class MoodFilter:
     probability reaches ``adopt`` and exceeds the current one's by ``margin``.
 
     With the defaults, a steady mood read right four frames in five never flips, and a real
-    change read in consecutive frames is adopted after 5 frames (0.5 s at 10 Hz); a first
+    change read in consecutive frames is adopted after 4 frames (0.4 s at 10 Hz); a first
     reading of a person is adopted after 1-2 frames (one sure reading, e.g. the simulator's,
     is enough; two frames of a 0.9 camera reading).
 
