@@ -87,3 +87,13 @@ def test_zone_radius_of_a_belief_is_the_largest_of_the_likely_moods():
     assert zone_radius_of_belief(torn, level=0.9) == PERSONAL_ZONE_RADIUS["neutral"]
     with pytest.raises(ValueError, match="level"):
         zone_radius_of_belief(sure, level=0.0)
+
+
+def test_elevator_detection_score_matches_tracks_to_people_one_to_one():
+    from cogarch.elevator.scoring import match_one_to_one
+
+    people = {"a": (0.0, 0.0), "b": (0.8, 0.0)}
+    # One track between two people detects one of them (the closer), not both.
+    assert match_one_to_one([(0.3, 0.0)], people, 0.6) == {"a"}
+    assert match_one_to_one([(0.3, 0.0), (0.9, 0.0)], people, 0.6) == {"a", "b"}
+    assert match_one_to_one([(5.0, 5.0)], people, 0.6) == set()

@@ -25,7 +25,8 @@ from cogarch.components import Component
 from cogarch.elevator.datahub import DataHub, DataHubService
 from cogarch.elevator.faults import ElevatorFaults
 from cogarch.elevator.passengers import ElevatorPassengers
-from cogarch.elevator.scoring import FloorRecognition, MissionRecord, Score, score_run
+from cogarch.elevator.scoring import (FloorRecognition, MissionRecord, Score, match_one_to_one,
+                                      score_run)
 from cogarch.elevator.world import ChallengeConfig, SciRocWorld, build_world, load_config
 from cogarch.errors import CogarchError, ConfigError
 from cogarch.evaluation.metrics import PersonTrack, Trajectory
@@ -118,20 +119,28 @@ class MissionRecorder(Component):
         world = self.world
         robot = world.robot
         on_floor = [p for p in world.people if p.floor == robot.floor]
-        for p in on_floor:
-            d = math.hypot(p.x - robot.x, p.y - robot.y)
-            bearing = math.atan2(p.y - robot.y, p.x - robot.x) - robot.yaw
-            bearing = math.atan2(math.sin(bearing), math.cos(bearing))
-            if d <= self.observe_range and abs(bearing) <= 0.5 * self.observe_fov:
-                self.observable.add(p.id)
+        # Only people the camera could see count: in view and range, walls and other people
+        # (occlusion) taken into account, as the simulated people sensor decides.
+        sensor = getattr(world, "people_sensor", None)
+        if sensor is not None and on_floor:
+            seen = sensor.can_see(world.plan(robot.floor), robot.pose, on_floor)
+            self.observable.update(p.id for p, ok in zip(on_floor, seen) if ok)
+        else:
+            for p in on_floor:
+                d = math.hypot(p.x - robot.x, p.y - robot.y)
+                bearing = math.atan2(p.y - robot.y, p.x - robot.x) - robot.yaw
+                bearing = math.atan2(math.sin(bearing), math.cos(bearing))
+                if d <= self.observe_range and abs(bearing) <= 0.5 * self.observe_fov:
+                    self.observable.add(p.id)
+        tracked = []
         for node in self.graph.nodes("person"):
             try:
                 x, y, _ = self.graph.pose2d(node)
             except CogarchError:
                 continue
-            for p in on_floor:
-                if math.hypot(p.x - x, p.y - y) <= DETECTION_MATCH:
-                    self.detected.add(p.id)
+            tracked.append((x, y))
+        self.detected |= match_one_to_one(tracked, {p.id: (p.x, p.y) for p in on_floor},
+                                          DETECTION_MATCH)
         if self.echo is not None:
             self._progress()
 

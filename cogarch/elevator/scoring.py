@@ -8,6 +8,8 @@ real floor). Proximity counts only between a robot and a person on the same floo
 
 from __future__ import annotations
 
+import math
+
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -109,8 +111,10 @@ class MissionRecord:
             has everyone close by design).
         floor_recognitions: every floor answer the robot accepted.
         end_reached: the robot reached the end point on its floor.
-        detected_people: ground-truth ids the people tracker found (matched by position).
-        observable_people: ground-truth ids that came within the sensor's reach.
+        detected_people: ground-truth ids the people tracker found (matched one to one by
+            position, see :func:`match_one_to_one`).
+        observable_people: ground-truth ids the people sensor could see at some moment (in
+            its view and range, in line of sight, not hidden by someone closer).
         dialogue_acts: which of :data:`DIALOGUE_ACTS` the robot performed and got an answer to.
         sim_time_s: simulated duration of the run.
         failure: why the mission stopped early, if it did (a state's failure, a timeout...).
@@ -259,6 +263,26 @@ def comparable_people(record: MissionRecord, judged: np.ndarray | None = None
         y = np.where(keep, xy[:, 1], _ELSEWHERE)
         out.append(PersonTrack(person.id, t.copy(), x, y, _moods_at(person, t), person.radius))
     return out
+
+
+def match_one_to_one(tracked: Sequence[tuple[float, float]],
+                     people: Mapping[str, tuple[float, float]], max_distance: float) -> set[str]:
+    """Ground-truth ids matched to tracked positions, each track and person used once.
+
+    Closest pairs first within ``max_distance`` (m), so one track standing between two people
+    detects one of them, not both.
+    """
+    pairs = sorted((math.hypot(tx - px, ty - py), i, pid)
+                   for i, (tx, ty) in enumerate(tracked)
+                   for pid, (px, py) in people.items()
+                   if math.hypot(tx - px, ty - py) <= max_distance)
+    used: set[int] = set()
+    matched: set[str] = set()
+    for _, i, pid in pairs:
+        if i not in used and pid not in matched:
+            used.add(i)
+            matched.add(pid)
+    return matched
 
 
 # ------------------------------------------------------------------------------ scoring

@@ -58,6 +58,28 @@ class PeopleSensor:
         self.spec = spec
         self.rng = rng
 
+    def can_see(self, plan: FloorPlan, pose: tuple[float, float, float],
+                people: list[SimPerson]) -> np.ndarray:
+        """Whether each person is where the sensor could see them: in its view and range, in
+        line of sight, not hidden by someone closer (the random misses not counted)."""
+        spec = self.spec
+        if not people:
+            return np.zeros(0, dtype=bool)
+        rx, ry, ryaw = pose
+        px = np.array([p.x for p in people])
+        py = np.array([p.y for p in people])
+        radius = np.array([p.radius for p in people])
+        dx, dy = px - rx, py - ry
+        dist = np.hypot(dx, dy)
+        rel = (np.arctan2(dy, dx) - ryaw + math.pi) % (2.0 * math.pi) - math.pi
+        visible = (np.abs(rel) <= 0.5 * spec.fov) & (dist >= spec.range_min) & (dist <= spec.range_max)
+        if visible.any():
+            idx = np.nonzero(visible)[0]
+            visible[idx] &= plan.line_of_sight(rx, ry, px[idx], py[idx])
+        if len(people) > 1 and visible.any():
+            visible &= ~self._hidden_by_others(rx, ry, px, py, radius, dist)
+        return visible
+
     def observe(self, plan: FloorPlan, pose: tuple[float, float, float],
                 people: list[SimPerson], stamp: float,
                 frame: str = "base_link") -> list[PersonObservation]:
