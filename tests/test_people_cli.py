@@ -132,3 +132,65 @@ def test_base_cli_does_not_import_torch_or_cv2():
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                             check=True)
     assert result.stdout.strip() == "[]"
+
+
+def _truncated_jpeg(path):
+    ok, data = cv2.imencode(".jpg", cv2.cvtColor(rgb("astronaut"), cv2.COLOR_RGB2BGR))
+    path.write_bytes(data.tobytes()[: len(data) // 2])
+    return path
+
+
+def test_a_truncated_jpeg_is_reported_as_damaged(tmp_path, vision_models, capsys):  # noqa: F811
+    bad = _truncated_jpeg(tmp_path / "half.jpg")
+    assert main(["perceive", str(bad), "--models-dir", str(vision_models)]) == 2
+    err = capsys.readouterr().err
+    assert "half.jpg" in err and "damaged" in err and "truncated JPEG" in err
+
+
+def test_a_folder_with_one_bad_file_keeps_the_good_results(photos, tmp_path,  # noqa: F811
+                                                           vision_models, capsys):
+    folder = tmp_path / "mixed"
+    folder.mkdir()
+    for name in ("astronaut.png", "coffee.png"):
+        (folder / name).write_bytes((photos / name).read_bytes())
+    _truncated_jpeg(folder / "broken.jpg")
+    assert main(["perceive", str(folder), "--models-dir", str(vision_models), "--json"]) == 1
+    captured = capsys.readouterr()
+    records = json.loads(captured.out)
+    assert [r["source"].rsplit("/", 1)[-1] for r in records] == ["astronaut.png", "coffee.png"]
+    assert len(records[0]["people"]) == 1
+    assert "broken.jpg" in captured.err and "1 of 3 images" in captured.err
+    assert main(["perceive", str(folder), "--models-dir", str(vision_models), "--json",
+                 "--keep-going"]) == 0
+
+
+@pytest.mark.parametrize("value", ["0", "-0.5", "1.5", "0.1"])
+def test_score_threshold_out_of_range_is_refused(photos, value, capsys):
+    assert main(["perceive", str(photos / "astronaut.png"), "--score-threshold", value]) == 2
+    assert "--score-threshold" in capsys.readouterr().err
+
+
+def test_out_with_unknown_extension_or_existing_folder_is_refused_before_work(photos, tmp_path,
+                                                                             capsys):
+    assert main(["perceive", str(photos / "astronaut.png"), "--out",
+                 str(tmp_path / "a.xyz")]) == 2
+    assert "'.xyz' is not one" in capsys.readouterr().err
+    assert main(["perceive", str(photos / "astronaut.png"), "--out", str(tmp_path)]) == 2
+    assert "existing folder" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_truncated_cached_model_is_named_and_status_says_damaged(tmp_path, photos,  # noqa: F811
+                                                                  vision_models, capsys):
+    import shutil
+
+    cache = tmp_path / "models"
+    shutil.copytree(vision_models, cache)
+    graph = cache / "person_ssdlite" / "frozen_inference_graph.pb"
+    graph.write_bytes(graph.read_bytes()[:100_000])
+    assert main(["perceive", str(photos / "astronaut.png"), "--models-dir", str(cache)]) == 2
+    err = capsys.readouterr().err
+    assert "frozen_inference_graph.pb is damaged" in err and "fetch --force" in err
+    assert main(["models", "status", "--dir", str(cache)]) == 1
+    out = capsys.readouterr().out
+    assert "damaged" in out and "person_ssdlite" in out
