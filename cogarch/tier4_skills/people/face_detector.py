@@ -10,13 +10,18 @@ Box = tuple[float, float, float, float]
 
 #: Side of the cascade's own detection window (the smallest face it can see unscaled).
 CASCADE_WINDOW = 24
+#: Side (pixels) the smallest face wanted is scaled to before searching. Scaling it down to
+#: the 24-pixel window itself is cheapest but the cascade then misses faces near that size
+#: (two head-and-shoulders close-ups of the astronaut were missed); 36 finds them, at about
+#: twice the cost of the search.
+SEARCH_FACE_PX = 36
 
 
 class HaarFaceDetector:
     """Viola-Jones frontal faces with the cascade that ships in opencv-python.
 
     Search cost grows with the pixels scanned and the number of scales, so a region is first
-    downscaled until the smallest face wanted fills the cascade's 24-pixel window.
+    downscaled until the smallest face wanted is :data:`SEARCH_FACE_PX` pixels wide.
 
     Args:
         scale_factor: image pyramid step.
@@ -45,7 +50,18 @@ class HaarFaceDetector:
 
     def detect(self, gray: np.ndarray, region: Box | None = None,
                min_size: float | None = None, max_size: float | None = None) -> list[Box]:
-        """Faces in a gray uint8 image, as (x1, y1, x2, y2) boxes in its pixels.
+        """Faces in a gray uint8 image, as (x1, y1, x2, y2) boxes in its pixels (see
+        :meth:`detect_scored` for the arguments)."""
+        return [box for box, _ in self.detect_scored(gray, region, min_size, max_size)]
+
+    def detect_scored(self, gray: np.ndarray, region: Box | None = None,
+                      min_size: float | None = None, max_size: float | None = None
+                      ) -> list[tuple[Box, float]]:
+        """Faces with a confidence in [0, 1), from how many overlapping windows found them.
+
+        The cascade accepts a face seen by ``min_neighbors`` windows or more; a real face is
+        usually seen by tens, a face-like patch of texture by a few. The confidence is
+        ``n / (n + 10)`` for ``n`` windows: 0.33 at 5, 0.5 at 10, 0.75 at 30.
 
         Args:
             gray: the image (H, W) uint8.
@@ -66,7 +82,7 @@ class HaarFaceDetector:
                 return []
             gray = gray[y0:y1, x0:x1]
         smallest = max(float(self.min_size), float(min_size or 0.0))
-        scale = min(1.0, CASCADE_WINDOW / smallest)
+        scale = min(1.0, SEARCH_FACE_PX / smallest)
         if scale < 1.0:
             gray = cv2.resize(gray, (max(1, round(gray.shape[1] * scale)),
                                      max(1, round(gray.shape[0] * scale))),
@@ -75,8 +91,10 @@ class HaarFaceDetector:
         largest = (0, 0) if max_size is None else (round(float(max_size) * scale),) * 2
         if max_size is not None and largest[0] < window:
             return []
-        found = self.cascade.detectMultiScale(gray, scaleFactor=self.scale_factor,
-                                              minNeighbors=self.min_neighbors,
-                                              minSize=(window, window), maxSize=largest)
-        return [(x0 + x / scale, y0 + y / scale, x0 + (x + w) / scale, y0 + (y + h) / scale)
-                for x, y, w, h in np.asarray(found).reshape(-1, 4).tolist()]
+        found, windows = self.cascade.detectMultiScale2(
+            gray, scaleFactor=self.scale_factor, minNeighbors=self.min_neighbors,
+            minSize=(window, window), maxSize=largest)
+        return [((x0 + x / scale, y0 + y / scale, x0 + (x + w) / scale, y0 + (y + h) / scale),
+                 n / (n + 10.0))
+                for (x, y, w, h), n in zip(np.asarray(found).reshape(-1, 4).tolist(),
+                                           np.asarray(windows).reshape(-1).tolist())]
