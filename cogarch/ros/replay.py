@@ -29,7 +29,7 @@ from cogarch.robot import LaserScan, Utterance
 from cogarch.ros import conversions as conv
 from cogarch.ros.messages import RosError, encode, to_ros_name, typestore
 from cogarch.ros.run_topics import Topic
-from cogarch.tier4_skills.people.observations import PersonObservation
+from cogarch.observations import PersonObservation
 
 #: The topics the replay computes and adds to the output bag.
 DERIVED_TOPICS = ("/people", "/people/poses", "/global_costmap/costmap",

@@ -14,7 +14,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from cogarch.tier4_skills.people.observations import MOODS
+from cogarch.observations import MOODS
 
 #: Keys of ``PersonObservation.extra`` the camera pipeline fills for the gates: the face
 #: box's side in pixels and the face detector's confidence in [0, 1].
