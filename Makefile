@@ -18,10 +18,11 @@ $(VENV)/.installed-base: pyproject.toml | $(PY)
 	touch $@
 
 # Everything the tests need. torch==2.13.0 is the CPU build on this machine; installing it
-# first keeps pip from pulling a multi-GB CUDA build for the `vision` extra.
+# first keeps pip from pulling a multi-GB CUDA build for the `vision` extra. `ros` carries the
+# bag formats and the Foxglove server, `planners` the engines the portfolio picks from.
 $(VENV)/.installed-dev: pyproject.toml examples/custom_skill/pyproject.toml | $(PY)
 	$(PIP) install torch==2.13.0
-	$(PIP) install -e '.[dev,vision,dist]'
+	$(PIP) install -e '.[dev,vision,dist,ros,planners]'
 	$(PIP) install --no-deps -e examples/custom_skill
 	touch $(VENV)/.installed-base $@
 
