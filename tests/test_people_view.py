@@ -226,11 +226,13 @@ def test_skill_takes_the_simulated_sensor_view_and_view_options():
 
 
 def test_people_remembered_out_of_view_are_dropped_when_the_robot_changes_floor():
+    """The robot's belief of where it is (its graph node's ``place``), not the adapter's
+    ground truth: a simulated robot's ``floor`` is ignored."""
     frames = [[seen(3.0, 0.0, 0.1 * k), seen(-3.0, 0.0, 0.1 * k)] for k in range(10)]
     frames += [[seen(3.0, 0.0, 0.1 * k)] for k in range(10, 60)]  # ahead: still seen
     robot = TurningRobot(frames, people_sensor_view=SensorView())
-    robot.floor = 0
     runtime = Runtime(robot=robot)
+    runtime.graph.add_node("tiago", "robot", place="floor 0")
     runtime.graph.set_transform("map", "odom", Transform.from_2d(0.0, 0.0, 0.0))
     runtime.graph.set_transform("odom", "base_link", Transform.from_2d(0.0, 0.0, 0.0))
     runtime.add(PeopleDetectorSkill())
@@ -239,6 +241,9 @@ def test_people_remembered_out_of_view_are_dropped_when_the_robot_changes_floor(
     ahead, behind = sorted(runtime.graph.nodes("person"))  # seen at (3, 0) and (-3, 0)
     runtime.run(duration=3.0)  # the one behind is out of view, kept
     assert sorted(runtime.graph.nodes("person")) == [ahead, behind]
-    robot.floor = 1
+    robot.floor = 1  # the truth changes, the belief not yet: nothing is dropped
+    runtime.run(duration=0.2)
+    assert sorted(runtime.graph.nodes("person")) == [ahead, behind]
+    runtime.graph.update_node("tiago", place="floor 1")
     runtime.run(duration=0.2)
     assert runtime.graph.nodes("person") == [ahead]  # seen: in view, so it stays

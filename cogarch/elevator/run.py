@@ -357,9 +357,8 @@ def _record(runtime: Any, world: World, machine: Any, config: ChallengeConfig,
                                   np.array([p.y for p in states]), [p.mood for p in states],
                                   person.radius))
         floors[person.id] = np.array([p.floor for p in states])
-    target = machine.blackboard.get("target_floor")
-    if target is None:
-        target = DataHub.load(config.shop_list).target_floor()
+    # The truth to score against comes from the data hub, never from the robot's belief.
+    target = DataHub.load(config.shop_list).target_floor()
     ask_floor = runtime.components["ask_floor"]
     recognitions = [FloorRecognition(tt, heard, int(robot_floor[min(np.searchsorted(t, tt),
                                                                      len(t) - 1)]))
@@ -403,7 +402,8 @@ def _report(runtime: Any, world: World, machine: Any, config: ChallengeConfig,
     report.update({
         "seed": sworld.seed,
         "faults": list(sworld.faults),
-        "target_floor": machine.blackboard.get("target_floor"),
+        "target_floor": DataHub.load(config.shop_list).target_floor(),
+        "target_floor_believed": machine.blackboard.get("target_floor"),
         "goal_shop": machine.blackboard.get("goal_shop"),
         "mission_outcome": machine.outcome,
         "replans": len(replans),

@@ -36,9 +36,10 @@ class PeopleDetectorSkill(Component):
     adapter's ``people_sensor_view`` attribute (a :class:`SensorView`, e.g.
     ``SensorView.from_intrinsics(...)`` for a real camera); the simulator's people sensor
     (the scenario's ``people_sensor``); else the TIAGo head camera's defaults in
-    ``base_link``. The view options below replace single fields of it. When the adapter
-    tells the robot's ``floor`` and it changes, people remembered out of view are dropped:
-    they were on the other floor.
+    ``base_link``. The view options below replace single fields of it. When the robot
+    believes it is somewhere new (the ``place`` attribute of its graph node changes, e.g. at
+    a new elevator stop), people remembered out of view are dropped: they were on the other
+    floor.
 
     Args:
         name: component name (default ``people_detector``).
@@ -93,7 +94,7 @@ class PeopleDetectorSkill(Component):
         observations = robot.people_observations()
         now = self.now
         viewer = self._robot_position(robot)
-        floor = getattr(robot, "floor", None)
+        floor = self._believed_place()
         if floor is not None and self._floor is not None and floor != self._floor:
             view = self.tracker.view
             pose = self._sensor_pose(view.frame) if view is not None else None
@@ -105,6 +106,12 @@ class PeopleDetectorSkill(Component):
             self._remove(track_id)
         for track in self.tracker.tracks:
             self._publish(track, now)
+
+    def _believed_place(self) -> Any:
+        """Where the robot believes it is (the ``place`` attribute of its graph node, which
+        the elevator actions change at every new stop), never the simulator's truth."""
+        robots = self.graph.nodes("robot")
+        return self.graph.node(robots[0]).get("place") if robots else None
 
     def on_deactivate(self) -> None:
         for track_id in sorted(self._published):

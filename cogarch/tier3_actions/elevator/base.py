@@ -1,0 +1,332 @@
+"""What every elevator action shares: geometry, the people tracked, talking, the laser, the KB."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from cogarch.errors import CogarchError, ConfigError
+from cogarch.knowledge_graph.graph import GraphError
+from cogarch.tier3_actions.base import ActionComponent
+from cogarch.tier3_actions.elevator.geometry import ElevatorGeometry, Point
+from cogarch.tier3_actions.facing import stop
+from cogarch.tier3_actions.symbols import heading_error, robot_pose
+from cogarch.tier4_skills.dialogue.understanding import Reading, understand
+
+
+class ElevatorAction(ActionComponent):
+    """What every elevator action shares: geometry, people, talking, the laser, the KB.
+
+    Args:
+        timeout: seconds before the action gives up (and the executive replans).
+        answer_timeout: seconds to wait for an answer before asking someone else.
+        executive: the executive component whose knowledge base sensed facts go to.
+    """
+
+    dependencies = ("dialogue", "people_detector")
+    rate_hz = 10.0
+    default_timeout = 60.0
+
+    def __init__(self, name: str | None = None, *, timeout: float | None = None,
+                 answer_timeout: float = 6.0, executive: str = "executive",
+                 **kwargs: Any) -> None:
+        super().__init__(name, **kwargs)
+        self.timeout = float(self.default_timeout if timeout is None else timeout)
+        for key, value in (("timeout", self.timeout), ("answer_timeout", answer_timeout)):
+            if not value > 0:
+                raise ConfigError(f"{key} must be > 0 s, got {value}", key=f"{self.name}.{key}")
+        self.answer_timeout = float(answer_timeout)
+        self.executive_name = executive
+        self.started_at = 0.0
+        self.geometry: ElevatorGeometry | None = None
+        self._question_at = -math.inf
+        self._question_to: str | None = None
+        self._heard_index = 0
+        self._clarified = 0
+
+    # ------------------------------------------------------------------ lifecycle
+    def on_start(self) -> None:
+        self.started_at = self.now
+        self._question_at = -math.inf
+        self._question_to = None
+        self._heard_index = len(self.dialogue.heard)
+        self._clarified = 0
+        try:
+            self.geometry = ElevatorGeometry.from_graph(self.graph, self.elevator_symbol())
+            self.begin()
+        except CogarchError as exc:
+            self.abort(str(exc))
+
+    def elevator_symbol(self) -> str:
+        return self.arguments[1]
+
+    def begin(self) -> None:
+        """Subclass hook: the run starts (``self.geometry`` is set)."""
+
+    def step(self) -> None:
+        if self.done:
+            return
+        if self.now - self.started_at > self.timeout:
+            self.on_timeout()
+            if not self.done:
+                stop(self.runtime)
+                self.abort(f"{self.pddl_action} gave up after {self.timeout:g} s: "
+                           f"{self.waiting_for()}")
+            return
+        try:
+            self.watch_doors()
+            self.tick()
+        except CogarchError as exc:
+            stop(self.runtime)
+            self.abort(str(exc))
+
+    def tick(self) -> None:
+        """Subclass hook: one step of the action."""
+
+    def waiting_for(self) -> str:
+        """What the action was still waiting for, for the timeout's reason."""
+        return "no progress"
+
+    def on_timeout(self) -> None:
+        """Subclass hook: correct the knowledge base before a timeout aborts the run."""
+
+    def on_cancel(self) -> None:
+        stop(self.runtime)
+
+    # ------------------------------------------------------------------ the robot's senses
+    @property
+    def dialogue(self) -> Any:
+        return self.dependency("dialogue")
+
+    @property
+    def kb(self) -> Any:
+        return self.runtime.component(self.executive_name).kb
+
+    @property
+    def base_frame(self) -> str:
+        return getattr(self.runtime.robot, "base_frame", "base_link")
+
+    def pose(self) -> tuple[float, float, float]:
+        return robot_pose(self.graph, self.base_frame)
+
+    def people(self) -> list[tuple[str, float, float]]:
+        """Tracked people (id, x, y) in the map, as the people detector put them in the graph."""
+        out = []
+        for person in self.graph.nodes("person"):
+            try:
+                x, y, _ = self.graph.pose2d(person)
+            except GraphError:
+                continue
+            out.append((person, x, y))
+        return out
+
+    def people_moving_by_the_cab(self, speed: float = 0.15) -> list[str]:
+        """Tracked people walking in the cab or within a metre of its door (getting in or out)."""
+        assert self.geometry is not None
+        cx, cy = self.geometry.door_centre
+        out = []
+        for node, x, y in self.people():
+            near = self.geometry.inside(x, y, margin=0.2) or (
+                abs(x - cx) <= self.geometry.door_width and
+                self.geometry.distance_to_door_line(x, y) <= 1.0)
+            vx, vy = (self.graph.node(node).get("velocity") or (0.0, 0.0))[:2]
+            if near and math.hypot(vx, vy) > speed:
+                out.append(node)
+        return out
+
+    def people_in_cab(self) -> list[tuple[str, float, float]]:
+        assert self.geometry is not None
+        return [p for p in self.people() if self.geometry.inside(p[1], p[2], margin=0.1)]
+
+    def beams_towards(self, point: Point, half_width: float) -> tuple[np.ndarray, np.ndarray]:
+        """(angles in the map, ranges) of the laser beams passing within ``half_width`` of
+        ``point`` sideways."""
+        scan = self.runtime.robot.laser_scan()
+        if scan is None:
+            return np.zeros(0), np.zeros(0)
+        x, y, yaw = self.pose()
+        d = math.hypot(point[0] - x, point[1] - y)
+        if d < 1e-6:
+            return np.zeros(0), np.zeros(0)
+        bearing = math.atan2(point[1] - y, point[0] - x) - yaw
+        half_angle = math.atan2(half_width, d)
+        angles = scan.angles()
+        rel = np.angle(np.exp(1j * (angles - bearing)))
+        keep = np.abs(rel) <= half_angle
+        return angles[keep] + yaw, np.asarray(scan.ranges)[keep]
+
+    def door_view(self) -> bool | None:
+        """What the laser says of the doorway: open (beams reach past the door line), closed,
+        or None when it cannot tell (the door is out of its field of view or hidden).
+
+        Beams that end on a tracked person are left out: a person in front of the door is not
+        the door.
+        """
+        assert self.geometry is not None
+        x, y, _ = self.pose()
+        centre = self.geometry.door_centre
+        d = math.hypot(centre[0] - x, centre[1] - y)
+        angles, ranges = self.beams_towards(centre, 0.5 * self.geometry.door_width - 0.12)
+        if len(ranges) < 2:
+            return None
+        finite = np.where(np.isfinite(ranges), ranges, 30.0)
+        ex, ey = x + finite * np.cos(angles), y + finite * np.sin(angles)
+        on_person = np.zeros(len(ranges), dtype=bool)
+        for _, px, py in self.people():
+            on_person |= np.hypot(ex - px, ey - py) <= 0.4
+        seen = ~on_person
+        if not np.any(seen):
+            return None
+        beyond = finite[seen] > d + 0.45
+        if np.mean(beyond) >= 0.5:
+            return True
+        # Closed doors stop the beams at the door line; something nearer is in the way.
+        return False if np.all(np.abs(finite[seen][~beyond] - d) < 0.35) else None
+
+    def doorway_open(self) -> bool:
+        """The laser sees through the doorway (False when closed or when it cannot tell)."""
+        return self.door_view() is True
+
+    def watch_doors(self) -> None:
+        """Keep what the laser last saw of the doors on the elevator's graph node.
+
+        The riding actions take turns (asking, waiting, asking again) while the cab moves;
+        the node is their shared memory of when the doors were last seen closed.
+        """
+        view = self.door_view()
+        if view is None:
+            return
+        node = self.elevator_symbol()
+        attrs = {"doors_seen": "open" if view else "closed", "doors_seen_at": self.now}
+        if not view:
+            attrs["doors_closed_seen_at"] = self.now
+        self.graph.update_node(node, **attrs)
+
+    def elevator_note(self, key: str, default: float = -math.inf) -> float:
+        value = self.graph.node(self.elevator_symbol()).get(key)
+        return default if value is None else float(value)
+
+    def blocked_ahead(self, clearance: float, reach: float = math.inf) -> bool:
+        """Something within ``clearance`` of the robot's front along its way.
+
+        Args:
+            clearance: metres of the way ahead that must be free for the robot's body.
+            reach: metres the robot still has to drive; obstacles beyond are not in the way.
+        """
+        scan = self.runtime.robot.laser_scan()
+        if scan is None:
+            return False
+        radius = float(getattr(self.runtime.robot, "radius", 0.27))
+        angles = scan.angles()
+        ranges = np.asarray(scan.ranges)
+        finite = np.isfinite(ranges)
+        along = np.where(finite, ranges * np.cos(angles), np.inf)
+        lateral = np.where(finite, ranges * np.sin(angles), np.inf)
+        # The body swept over the next stretch of the way (up to the goal) must stay clear.
+        stretch = min(clearance, reach)
+        past = np.clip(along, 0.0, stretch)
+        gap = np.hypot(along - past, lateral)
+        return bool(np.any((along > 0.0) & (gap < radius + 0.03)))
+
+    def distance_to(self, point: Point) -> float:
+        x, y, _ = self.pose()
+        return math.hypot(point[0] - x, point[1] - y)
+
+    # ------------------------------------------------------------------ talking
+    def new_answers(self) -> list[Any]:
+        """Responses heard since the last call (from anyone)."""
+        heard = self.dialogue.heard
+        new = heard[self._heard_index:]
+        self._heard_index = len(heard)
+        return [h for h in new if h.time >= self._question_at]
+
+    def new_readings(self, context: str = "floor") -> list[tuple[Any, Reading]]:
+        """Responses heard since the last question, each with what the robot understood
+        (``context``: what it asked, see :func:`understand`)."""
+        return [(heard, understand(heard.text, context=context)) for heard in self.new_answers()]
+
+    def judge_request(self, heard: Any, reading: Reading, request: str) -> str | None:
+        """What an answer to a request (call the cab, press a button) means for the action.
+
+        Returns ``"agreed"`` (a clear yes), ``"next"`` (no, or does not know: ask somebody
+        else now) or None (keep listening). A yes the robot is not sure of, or a question
+        back ("Which floor?"), gets the request again, to that person, once per question.
+        """
+        if reading.intent == "agree" and reading.confident:
+            return "agreed"
+        if reading.intent in ("refuse", "dont_know") and reading.confident:
+            return "next"
+        if reading.intent in ("agree", "refuse", "question", "answer"):
+            if self._clarified < 2:
+                self._clarified += 1
+                prefix = "Sorry, I did not quite get that. " if reading.intent != "question" \
+                    else ""
+                self.ask(prefix + request, heard.speaker if self._is_person(heard.speaker)
+                         else None)
+                return None
+            return "next"
+        return None
+
+    def _is_person(self, node: str) -> bool:
+        return self.graph.has_node(node) and self.graph.node_type(node) == "person"
+
+    def speak(self, text: str, to: str | None) -> None:
+        """Say ``text`` to a tracked person (or everyone in earshot when None).
+
+        An adapter that can aim its voice at a tracked person (``aim_speech``) is told whom
+        the robot faces, so that the person meant hears it.
+        """
+        self._aim(to)
+        self.dialogue.say(text, to=to)
+
+    def _aim(self, to: str | Point | None) -> None:
+        robot = self.runtime.robot
+        if to is not None and hasattr(robot, "aim_speech"):
+            robot.aim_speech(to)
+
+    def ask_towards(self, text: str, point: Point) -> None:
+        """Ask whoever stands at ``point`` (a rider seen there), by aiming the voice there."""
+        self._aim(point)
+        self.dialogue.ask(text, to=None)
+        self._question_at = self.now
+        self._question_to = None
+        self._heard_index = len(self.dialogue.heard)
+
+    def ask(self, text: str, to: str | None) -> None:
+        """Ask ``to`` (a tracked person node, or everyone in earshot when None)."""
+        self._aim(to)
+        self.dialogue.ask(text, to=to)
+        self._question_at = self.now
+        self._question_to = to
+        self._heard_index = len(self.dialogue.heard)
+
+    @property
+    def question_pending(self) -> bool:
+        return self.now - self._question_at < self.answer_timeout
+
+    def nearest(self, people: list[tuple[str, float, float]], point: Point) -> list[str]:
+        """Person ids by distance to ``point``."""
+        return [p[0] for p in sorted(people, key=lambda p: math.hypot(p[1] - point[0],
+                                                                      p[2] - point[1]))]
+
+    # ------------------------------------------------------------------ kb
+    def retract(self, *fact: str) -> None:
+        """Remove a fact the world no longer supports (sensed, not planned)."""
+        self.kb.remove_fact(tuple(fact))
+
+    # ------------------------------------------------------------------ driving
+    def drive_towards(self, target: Point, speed: float, tolerance: float = 0.08) -> bool:
+        """One step of a straight-line approach; True (and stopped) once within ``tolerance``."""
+        x, y, yaw = self.pose()
+        d = math.hypot(target[0] - x, target[1] - y)
+        if d <= tolerance:
+            stop(self.runtime)
+            return True
+        error = heading_error((x, y, yaw), target)
+        angular = max(-1.0, min(1.0, 2.0 * error))
+        linear = speed * max(0.0, math.cos(error)) ** 4 if abs(error) < 0.6 else 0.0
+        self.runtime.robot.send_velocity(min(linear, 0.6 * d + 0.05), angular)
+        return False
+

@@ -1,0 +1,201 @@
+"""``enter_elevator``: drive into the cab to a free spot, letting people out first, and face the door."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from cogarch.tier3_actions.elevator.base import ElevatorAction
+from cogarch.tier3_actions.elevator.geometry import Point, floor_number
+from cogarch.tier3_actions.facing import stop, turn_towards
+from cogarch.tier3_actions.symbols import heading_error, pose_in_map
+
+
+class EnterElevatorAction(ElevatorAction):
+    """``enter_elevator(?r ?e ?from ?cab ?f)``: drive into the cab and turn to face the door.
+
+    The robot heads for the free spot of the cab farthest from the riders, asks whoever
+    stands in its way to make room, and turns round once inside. If the doors close before
+    it is through, the action fails and ``doors_open`` and ``elevator_called`` are retracted
+    (the call was served), so the replan asks for the cab again.
+
+    When it is blocked by people in the cab or its doorway (on their way out, or pinned in
+    the doorway by the robot itself), it says "after you", backs off in front of the door and
+    comes back once the doorway has been clear for a moment (at most ``max_yields`` times;
+    after that it asks for room).
+
+    Args:
+        speed: m/s while driving in.
+        make_room_after: seconds blocked before asking people to make room (or yielding).
+        max_yields: times the robot backs off to let people out before only asking.
+        yield_distance: metres in front of the door line the robot backs off to.
+    """
+
+    name = "enter_elevator"
+    pddl_action = "enter_elevator"
+    default_timeout = 40.0
+
+    def __init__(self, name: str | None = None, *, speed: float = 0.4,
+                 make_room_after: float = 2.0, max_yields: int = 2,
+                 yield_distance: float = 1.4, **kwargs: Any) -> None:
+        super().__init__(name, **kwargs)
+        self.speed = float(speed)
+        self.make_room_after = float(make_room_after)
+        self.phase = "approach"
+        self.spot: Point | None = None
+        self.route: list[Point] = []
+        self._blocked_since: float | None = None
+        self._asked_room_at = -math.inf
+        self.max_yields = int(max_yields)
+        self.yield_distance = float(yield_distance)
+        self._yields = 0
+
+    def begin(self) -> None:
+        assert self.geometry is not None
+        self.phase = "approach"
+        self._blocked_since = None
+        self._asked_room_at = -math.inf
+        self._yields = 0
+        self._riders: dict[tuple[float, float], Point] = {}
+        cab_symbol = self.arguments[3]
+        x, y, _ = pose_in_map(self.graph, cab_symbol, "cab waypoint")
+        self.spot = self.free_spot((x, y))
+        # Through the middle of the doorway first, then to the spot.
+        self.route = [self.geometry.door_point(-0.3), self.geometry.door_point(0.45), self.spot]
+
+    def free_spot(self, preferred: Point) -> Point:
+        """A point of the cab clear of the riders (the preferred one when nobody is near)."""
+        assert self.geometry is not None
+        xmin, ymin, xmax, ymax = self.geometry.cab
+        riders = [(px, py) for _, px, py in self.people_in_cab()]
+        margin = 0.33
+        if min((math.hypot(preferred[0] - px, preferred[1] - py) for px, py in riders),
+               default=math.inf) >= 0.75:
+            return preferred  # the cab waypoint leaves the side lanes to the riders
+        best, best_score = preferred, -math.inf
+        for gx in np.linspace(xmin + margin, xmax - margin, 5):
+            for gy in np.linspace(ymin + margin, ymax - margin - 0.6, 6):
+                gap = min((math.hypot(gx - px, gy - py) for px, py in riders), default=2.0)
+                score = min(gap, 1.0) - 0.5 * math.hypot(gx - preferred[0], gy - preferred[1])
+                if score > best_score:
+                    best, best_score = (float(gx), float(gy)), score
+        return best
+
+    def tick(self) -> None:
+        assert self.geometry is not None and self.spot is not None
+        x, y, _ = self.pose()
+        # Once in the doorway the robot holds the doors open itself (and sees only its jambs).
+        in_doorway = self.geometry.inside(x, y) or \
+            self.geometry.distance_to_door_line(x, y) <= 0.2
+        if self.phase == "approach":
+            for _, px, py in self.people_in_cab():
+                self._riders[(round(px, 1), round(py, 1))] = (px, py)
+            if not in_doorway and self.door_view() is False:
+                stop(self.runtime)
+                # The call was served and is over: the replan asks for the cab again.
+                self.retract("doors_open", self.arguments[1], self.arguments[4])
+                self.retract("elevator_called", self.arguments[1], self.arguments[4])
+                self.abort("the elevator doors closed before the robot got in")
+                return
+            if self.blocked_ahead(0.12, self.distance_to(self.route[0])):
+                stop(self.runtime)
+                if self._blocked_since is None:
+                    self._blocked_since = self.now
+                if self.now - self._blocked_since >= self.make_room_after and \
+                        self._yields < self.max_yields and self.people_coming_out((x, y)):
+                    self.start_yield()
+                    return
+                if self.now - self._blocked_since >= self.make_room_after and \
+                        self.now - self._asked_room_at >= 6.0:
+                    blockers = self.nearest(self.people(), (x, y))
+                    self.speak("Excuse me, could you make room for me, please?",
+                               blockers[0] if blockers else None)
+                    self._asked_room_at = self.now
+                return
+            self._blocked_since = None
+            if self.drive_towards(self.route[0], self.speed, tolerance=0.12):
+                self.route.pop(0)
+                if not self.route:
+                    self.phase = "turn"
+        if self.phase == "yield":
+            self.step_yield()
+            return
+        if self.phase == "turn":
+            if turn_towards(self.runtime, self.geometry.door_centre, tolerance=0.15):
+                # Who was in the cab on the way in: whom to ask for the button without
+                # turning away from the door.
+                self.graph.update_node(self.elevator_symbol(), robot_entered_at=self.now,
+                                       riders_seen=[list(p) for p in self._riders.values()],
+                                       boarded_floor=floor_number(self.arguments[4]),
+                                       last_stop_floor=None)
+                self.succeed()
+
+    def people_coming_out(self, robot: Point) -> list[str]:
+        """Tracked people in the cab or its doorway close ahead of the robot: whoever is
+        there when the robot is blocked on its way in is on their way out (or pinned in the
+        doorway by the robot), and the robot is in their way."""
+        assert self.geometry is not None
+        cx, cy = self.geometry.door_centre
+        half = 0.5 * self.geometry.door_width
+        out = []
+        for node, px, py in self.people():
+            at_door = self.geometry.inside(px, py, margin=0.1) or (
+                abs(px - cx) <= half + 0.2 and self.geometry.distance_to_door_line(px, py) <= 0.5)
+            if at_door and math.hypot(px - robot[0], py - robot[1]) <= 1.5:
+                out.append(node)
+        return out
+
+    def start_yield(self) -> None:
+        """Let the people out first: back off to a point in front of the door, out of their
+        way, and come back once the doorway has been clear for a moment."""
+        assert self.geometry is not None
+        self.speak("Sorry, after you.", None)
+        self.phase = "yield"
+        self._yields += 1
+        self._yield_point = self.geometry.door_point(-self.yield_distance)
+        self._yield_reached = False
+        self._yield_clear_since: float | None = None
+        self._yield_started = self.now
+
+    def step_yield(self) -> None:
+        assert self.geometry is not None and self.spot is not None
+        if not self._yield_reached:
+            facing = abs(heading_error(self.pose(), self._yield_point)) < 0.5
+            if facing and self.blocked_ahead(0.12, self.distance_to(self._yield_point)) and \
+                    self.now - self._yield_started < 8.0:
+                stop(self.runtime)  # someone behind the robot: wait for them, don't push
+                return
+            if self.drive_towards(self._yield_point, self.speed, tolerance=0.15) or \
+                    self.now - self._yield_started >= 8.0:
+                self._yield_reached = True
+            return
+        if not turn_towards(self.runtime, self.geometry.door_centre, tolerance=0.2):
+            return
+        x, y, _ = self.pose()
+        busy = bool(self.people_moving_by_the_cab()) or any(
+            self.geometry.distance_to_door_line(px, py) <= 0.6 and
+            abs(px - self.geometry.door_centre[0]) <= 0.5 * self.geometry.door_width + 0.2
+            and not self.geometry.inside(px, py, margin=-0.3)
+            for _, px, py in self.people())
+        if busy:
+            self._yield_clear_since = None
+            return
+        if self._yield_clear_since is None:
+            self._yield_clear_since = self.now
+        if self.now - self._yield_clear_since >= 1.5:
+            # Back in: a fresh spot (the riders moved) and a fresh time budget.
+            self.spot = self.free_spot(self.spot)
+            self.route = [self.geometry.door_point(-0.3), self.geometry.door_point(0.45),
+                          self.spot]
+            self.phase = "approach"
+            self._blocked_since = None
+            self.started_at = self.now
+
+    def waiting_for(self) -> str:
+        if self.phase == "yield":
+            return "people kept coming out of the cab"
+        return "the way into the cab stayed blocked" if self.phase == "approach" else \
+            "could not turn round in the cab"
+

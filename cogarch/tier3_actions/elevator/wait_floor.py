@@ -1,0 +1,50 @@
+"""``wait_floor``: ride until the cab stops somewhere new and its doors open."""
+
+from __future__ import annotations
+
+from cogarch.tier3_actions.elevator.base import ElevatorAction
+from cogarch.tier3_actions.facing import turn_towards
+
+
+class WaitFloorAction(ElevatorAction):
+    """``wait_floor(?r ?e ?f)``: ride until the cab stops somewhere and its doors open.
+
+    The doors must have been seen closed (the cab leaving) since the robot got in and since
+    the last stop it judged, then open, so a stop already judged is not taken for a new one.
+    Every elevator action notes what it sees of the doors on the elevator's graph node.
+    """
+
+    name = "wait_floor"
+    pddl_action = "wait_floor"
+    default_timeout = 120.0
+
+    def begin(self) -> None:
+        self._open_since: float | None = None
+
+    def new_stop(self) -> bool:
+        """The doors were seen closed since the robot got in and since the last stop judged."""
+        judged = max(self.elevator_note("robot_entered_at"), self.elevator_note("stop_judged_at"))
+        return self.elevator_note("doors_closed_seen_at") > judged
+
+    def tick(self) -> None:
+        assert self.geometry is not None
+        if not turn_towards(self.runtime, self.geometry.door_centre, tolerance=0.2):
+            return
+        if not self.doorway_open():
+            self._open_since = None
+            return
+        if not self.new_stop():
+            return
+        if self._open_since is None:
+            self._open_since = self.now
+        if self.now - self._open_since >= 0.5:
+            # Somewhere new: what the robot remembers of the old floor's people is stale.
+            robots = self.graph.nodes("robot")
+            if robots:
+                self.graph.update_node(robots[0], place=f"{self.elevator_symbol()} stop at "
+                                                        f"{self.now:.1f} s")
+            self.succeed()
+
+    def waiting_for(self) -> str:
+        return "the cab never stopped with its doors open"
+

@@ -1,0 +1,261 @@
+"""Each elevator action's decisions on hand-built situations in a small simulated cab.
+
+One cab (the SciRoc mock-up's: 1.7 x 2.4 m, a 1 m door in its upper wall), the robot and a
+few people placed by hand, the real skills (people tracker, dialogue) and one action run
+on its own until it ends.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from cogarch.clock import SimClock
+from cogarch.elevator.run import AddressingRobot
+from cogarch.knowledge_graph.graph import KnowledgeGraph
+from cogarch.runtime import Runtime
+from cogarch.sim.adapter import SimulatorComponent
+from cogarch.sim.scenario import parse_scenario
+from cogarch.sim.world import World
+from cogarch.tier2_planner.executive import Executive
+from cogarch.tier2_planner.fragments import builtin_domain_path, load_domain
+from cogarch.tier2_planner.knowledge_base import KnowledgeBase
+from cogarch.tier3_actions.base import ActionStatus
+from cogarch.tier3_actions.elevator import (
+    AskFloorAction,
+    AskPressAction,
+    CallElevatorAction,
+    EnterElevatorAction,
+    ExitElevatorAction,
+    WaitDoorsAction,
+    WaitFloorAction,
+)
+from cogarch.tier4_skills.dialogue.skill import DialogueSkill
+from cogarch.tier4_skills.people.skill import PeopleDetectorSkill
+
+PROBLEM = Path(__file__).resolve().parents[1] / "examples" / "elevator_challenge" / "problem.pddl"
+CAB = [-3.62, -3.8, -1.92, -1.4]
+DOOR = [-3.27, -1.35, -2.27, -1.35]
+
+SCENE = """
+map:
+  resolution: 0.05
+  rooms: [[-6.0, -3.85, 1.0, 1.5]]
+  walls:
+    - [-3.67, -3.85, -3.67, -1.35]
+    - [-1.87, -3.85, -1.87, -1.35]
+    - [-3.67, -1.35, -3.27, -1.35]
+    - [-2.27, -1.35, -1.87, -1.35]
+waypoints:
+  wp_elevator_door: [-2.77, -0.5, -1.57]
+  wp_elevator: [-3.3, -3.45, 1.32]
+  wp_end: [0.22, -0.5, 0.0]
+robot: {{start: {start}, floor: {floor}, radius: 0.27}}
+elevator:
+  cab: [-3.62, -3.8, -1.92, -1.4]
+  door: [-3.27, -1.35, -2.27, -1.35]
+  floors: [0, 1, 2, 3]
+  floor: {cab_floor}
+  door_cycle_time: 1
+  door_hold_time: 60
+people:
+{people}
+simulation: {{rate_hz: 10}}
+"""
+
+
+def person(pid: str, x: float, y: float, floor: int = 0, **dialogue: object) -> str:
+    extra = "".join(f"\n    {k}: {v}" for k, v in dialogue.items())
+    return f"  - id: {pid}\n    position: [{x}, {y}]\n    floor: {floor}\n    " \
+           f"response_delay: 0.5{extra}"
+
+
+def scene(people: list[str], start: str = "wp_elevator_door", floor: int = 0,
+          cab_floor: int = 0, doors_open: bool = True,
+          walls: tuple[str, ...] = ()) -> tuple[Runtime, World, KnowledgeBase]:
+    text = SCENE.format(start=start, floor=floor, cab_floor=cab_floor,
+                        people="\n".join(people) if people else "  []")
+    for wall in walls:
+        text = text.replace("  walls:\n", f"  walls:\n    - {wall}\n", 1)
+    if not people:
+        text = text.replace("people:\n  []", "people: []")
+    world = World.from_scenario(parse_scenario(text), 0)
+    if doors_open:
+        assert world.elevator is not None
+        world.elevator.door.open()
+    domain = load_domain([builtin_domain_path(f) for f in
+                          ("topological_navigation", "social_navigation", "elevator")])
+    kb = KnowledgeBase(domain)
+    kb.load_problem(PROBLEM)
+    graph = KnowledgeGraph()
+    runtime = Runtime(clock=SimClock(world.time), graph=graph, robot=AddressingRobot(world, graph))
+    runtime.add(SimulatorComponent(world=world))
+    runtime.activate("simulator")
+    graph.add_node("tiago", "robot")
+    graph.add_node("main_elevator", "elevator", door=DOOR, cab=CAB, floors=[0, 1, 2, 3])
+    runtime.add(Executive(kb, domain))
+    runtime.add(DialogueSkill())
+    runtime.add(PeopleDetectorSkill())
+    runtime.activate("dialogue", "test")
+    runtime.activate("people_detector", "test")
+    runtime.run(duration=1.0)  # doors open, the tracker sees who is there
+    return runtime, world, kb
+
+
+def run(runtime: Runtime, action, arguments: tuple[str, ...], duration: float = 60.0):
+    runtime.add(action)
+    action.dispatch(arguments)
+    runtime.activate(action.name, "test-executive")
+    runtime.run(duration=duration, until=lambda: action.done)
+    return action.feedback
+
+
+def robot_said(runtime: Runtime) -> list[str]:
+    return [t.text for t in runtime.components["dialogue"].transcript if t.speaker == "tiago"]
+
+
+def in_cab(world: World, x: float = -3.3, y: float = -3.2, yaw: float = 1.57) -> None:
+    world.robot.teleport(x, y, yaw)
+
+
+# ------------------------------------------------------------------------ ask_floor
+def test_ask_floor_wrong_answer_ends_the_stop() -> None:
+    runtime, world, kb = scene([person("rider", -2.2, -2.6, replies="{ask_floor: 'Third floor.'}")])
+    in_cab(world)
+    kb.add_fact(("cab_stopped", "main_elevator"))
+    action = AskFloorAction(answer_timeout=3.0)
+    feedback = run(runtime, action, ("tiago", "main_elevator", "floor_2"))
+    assert feedback.status is ActionStatus.FAILED
+    assert "floor 3, not floor 2" in feedback.reason
+    assert not kb.has_fact("cab_stopped", ("main_elevator",))
+    assert runtime.graph.node("main_elevator")["last_stop_floor"] == 3
+
+
+def test_ask_floor_needs_two_sources_when_two_can_be_asked() -> None:
+    runtime, world, kb = scene([
+        person("near", -2.3, -2.4, replies="{ask_floor: 'This is floor 2.'}"),
+        person("far", -2.2, -3.4, replies="{ask_floor: 'Second floor, yes.'}")])
+    in_cab(world)
+    # Seen on the way in (the camera does not see them from the robot's corner now).
+    runtime.graph.update_node("main_elevator", riders_seen=[[-2.3, -2.4], [-2.2, -3.4]])
+    action = AskFloorAction(answer_timeout=3.0)
+    feedback = run(runtime, action, ("tiago", "main_elevator", "floor_2"))
+    assert feedback.status is ActionStatus.SUCCEEDED, feedback.reason
+    speakers = {speaker for _, speaker, _ in action.answers}
+    assert len(speakers) == 2 and action.recognitions[-1][1] == 2
+
+
+def test_ask_floor_people_who_disagree_are_asked_again() -> None:
+    runtime, world, kb = scene([
+        person("wrong", -2.3, -2.4, replies="{ask_floor: 'This is floor 2.'}"),
+        person("right", -2.2, -3.4, replies="{ask_floor: 'No, we are on three.'}")])
+    in_cab(world)
+    runtime.graph.update_node("main_elevator", riders_seen=[[-2.3, -2.4], [-2.2, -3.4]])
+    action = AskFloorAction(answer_timeout=2.0, timeout=20.0)
+    feedback = run(runtime, action, ("tiago", "main_elevator", "floor_2"))
+    # One says 2 (the robot's floor), one says 3: the robot does not get out on one word.
+    assert feedback.status is ActionStatus.FAILED
+    assert len(action.answers) >= 2
+
+
+def test_ask_floor_unsure_answer_gets_a_confirming_question() -> None:
+    runtime, world, kb = scene([person("rider", -2.2, -2.6,
+                                       replies="{ask_floor: 'I think it is two.'}")])
+    in_cab(world)
+    action = AskFloorAction(answer_timeout=3.0)
+    run(runtime, action, ("tiago", "main_elevator", "floor_2"))
+    assert "Did you say the second floor?" in robot_said(runtime)
+
+
+def test_ask_floor_no_answer_gives_up_with_its_reason() -> None:
+    runtime, world, kb = scene([person("silent", -2.2, -2.6, willing_to_interact="false")])
+    in_cab(world)
+    action = AskFloorAction(answer_timeout=2.0, timeout=8.0)
+    feedback = run(runtime, action, ("tiago", "main_elevator", "floor_2"))
+    assert feedback.status is ActionStatus.FAILED
+    assert "nobody said which floor this is" in feedback.reason
+
+
+# ------------------------------------------------------------------------ requests
+def test_call_elevator_refusal_moves_on_to_the_next_person() -> None:
+    runtime, world, kb = scene([
+        person("grumpy", -3.5, -0.8, compliance=0.0),
+        person("kind", -1.9, -0.9, compliance=1.0)], doors_open=False)
+    world.robot.teleport(-2.77, 0.6, -1.57)
+    action = CallElevatorAction(answer_timeout=3.0, timeout=40.0)
+    feedback = run(runtime, action, ("tiago", "main_elevator", "wp_elevator_door", "floor_0"))
+    assert feedback.status is ActionStatus.SUCCEEDED, feedback.reason
+    answers = [h.text for h in runtime.components["dialogue"].heard]
+    assert any("No" in a for a in answers) and any("Sure" in a for a in answers)
+
+
+def test_ask_press_no_answer_then_asks_again() -> None:
+    runtime, world, kb = scene([person("rider", -2.2, -2.6, compliance=1.0)])
+    in_cab(world)
+    action = AskPressAction(answer_timeout=2.0, timeout=20.0)
+    feedback = run(runtime, action, ("tiago", "main_elevator", "floor_2"))
+    assert feedback.status is ActionStatus.SUCCEEDED, feedback.reason
+    assert robot_said(runtime)[0] == "I am going to floor 2."
+
+
+# ------------------------------------------------------------------------ doors and ride
+def test_wait_doors_asks_someone_standing_in_the_doorway_to_step_aside() -> None:
+    runtime, world, kb = scene([person("blocker", -2.77, -1.05, compliance=1.0)])
+    world.robot.teleport(-2.77, 0.3, -1.57)
+    action = WaitDoorsAction(blocker_patience=1.0, timeout=30.0)
+    feedback = run(runtime, action, ("tiago", "main_elevator", "wp_elevator_door", "floor_0"))
+    assert any("step aside" in t for t in robot_said(runtime))
+    assert feedback.status is ActionStatus.SUCCEEDED, feedback.reason
+
+
+def test_wait_floor_marks_a_new_place_for_the_people_tracker() -> None:
+    runtime, world, kb = scene([person("rider", -2.2, -2.6)], doors_open=False)
+    in_cab(world)
+    runtime.graph.update_node("main_elevator", robot_entered_at=0.0)
+    world.press_elevator(2, "rider")
+    action = WaitFloorAction(timeout=30.0)
+    feedback = run(runtime, action, ("tiago", "main_elevator", "floor_2"))
+    assert feedback.status is ActionStatus.SUCCEEDED, feedback.reason
+    assert "stop at" in runtime.graph.node("tiago")["place"]
+
+
+# ------------------------------------------------------------------------ enter and exit
+def test_enter_elevator_backs_off_for_people_coming_out() -> None:
+    # A rider in the doorway, on their way out (or pinned there by the robot coming in).
+    runtime, world, kb = scene([person("leaving", -2.77, -1.5, compliance=0.0)])
+    world.robot.teleport(-2.77, -0.6, -1.57)
+    action = EnterElevatorAction(timeout=15.0)
+    run(runtime, action, ("tiago", "main_elevator", "wp_elevator_door", "wp_elevator",
+                          "floor_0"))
+    assert "Sorry, after you." in robot_said(runtime)
+
+
+def pinned_in_the_doorway(compliance: float) -> tuple[Runtime, World, KnowledgeBase]:
+    """A trolley just outside the door pins a person in the doorway: the way out is
+    blocked until they agree to make room."""
+    runtime, world, kb = scene([person("pinned", -2.77, -1.05, compliance=compliance)],
+                               walls=("[-3.2, -0.7, -2.35, -0.7]",), start="wp_end")
+    in_cab(world, -2.77, -2.8, 1.57)
+    return runtime, world, kb
+
+
+def test_exit_elevator_backs_off_and_asks_when_the_doorway_is_blocked() -> None:
+    runtime, world, kb = pinned_in_the_doorway(compliance=0.0)
+    action = ExitElevatorAction(timeout=12.0, let_out_time=0.5, max_backoffs=1)
+    feedback = run(runtime, action, ("tiago", "main_elevator", "wp_elevator", "wp_elevator_door",
+                                     "floor_0"))
+    said = robot_said(runtime)
+    assert any("after you" in t for t in said)
+    assert any("make room" in t for t in said)
+    assert feedback.status is ActionStatus.FAILED
+    assert "doorway" in feedback.reason
+    assert world.elevator is not None and world.elevator.inside(world.robot.x, world.robot.y)
+
+
+@pytest.mark.parametrize("module", ["call", "doors", "enter", "ask_press", "wait_floor",
+                                    "ask_floor", "exit", "geometry", "search", "floor_belief"])
+def test_one_module_per_action(module: str) -> None:
+    import importlib
+
+    importlib.import_module(f"cogarch.tier3_actions.elevator.{module}")
