@@ -1,12 +1,18 @@
-"""The elevator challenge: wall time of one full run, and the success rate over many seeds.
+"""The elevator challenge: wall time of one full run, and success rates over many seeds.
 
-``python benchmarks/run.py --only bench_elevator [--quick]``. The cold run is the user's
-``cogarch run examples/elevator_challenge`` in a fresh process (imports, planner start, the
-report and its figures); the seed sweep runs in this process, so its per-run time is warm.
+``python benchmarks/run.py --only bench_elevator [--quick]``: one cold run, the default
+(less helpful) world over 200 seeds, each fault variant over 50, the helpful world over 200
+beside them (``--quick``: 10 and 5). The cold run is the user's ``cogarch run
+examples/elevator_challenge`` in a fresh process (imports, planner start, the report and its
+figures); the seed sweeps run in this process, so their per-run time is warm.
+
+``python benchmarks/bench_elevator.py --seeds 0:20 [--world helpful] [--fault NAME]`` runs one
+sweep and prints every failure with its reason (for measuring while working).
 """
 
 from __future__ import annotations
 
+import argparse
 import statistics
 import subprocess
 import sys
@@ -16,6 +22,7 @@ from collections import Counter
 from pathlib import Path
 
 CHALLENGE = Path(__file__).resolve().parents[1] / "examples" / "elevator_challenge"
+FAULT_VARIANTS = ("doors_stay_closed", "door_blocked", "no_press", "no_answer")
 
 
 def _cold_run() -> tuple[float, int]:
@@ -27,30 +34,78 @@ def _cold_run() -> tuple[float, int]:
         return time.perf_counter() - started, done.returncode
 
 
-def run(quick: bool) -> list[dict]:
+def sweep(seeds: range, world: str = "less_helpful", faults: tuple[str, ...] = (),
+          echo: bool = False) -> dict:
+    """Run the challenge once per seed: successes, failures with reasons, times, crashes."""
     from cogarch.elevator.run import run_challenge
 
-    cold, code = _cold_run()
-    seeds = range(10 if quick else 100)
-    walls, sims, failures = [], [], Counter()
+    walls, sims, failures, crashes = [], [], [], 0
     for seed in seeds:
         started = time.perf_counter()
-        result = run_challenge(CHALLENGE, seed=seed, figures=False)
+        result = run_challenge(CHALLENGE, seed=seed, figures=False, faults=faults, world=world)
         walls.append(time.perf_counter() - started)
         sims.append(result.report["sim_time_s"])
         if not result.success:
-            failures[result.score.reason[:90]] += 1
-    rate = 100.0 * (len(walls) - sum(failures.values())) / len(walls)
-    reasons = "; ".join(f"{n}x {r}" for r, n in failures.most_common(4)) or "none"
-    return [
+            reason = result.score.reason
+            crashes += "crashed" in reason
+            failures.append((seed, reason))
+            if echo:
+                print(f"  seed {seed}: {reason}", flush=True)
+    n = len(walls)
+    return {"runs": n, "successes": n - len(failures), "rate": 100.0 * (n - len(failures)) / n,
+            "failures": failures, "crashes": crashes, "walls": walls, "sims": sims}
+
+
+def _reasons(failures: list[tuple[int, str]]) -> str:
+    counts = Counter(r[:90] for _, r in failures)
+    return "; ".join(f"{n}x {r}" for r, n in counts.most_common(4)) or "none"
+
+
+def run(quick: bool) -> list[dict]:
+    cold, code = _cold_run()
+    plain = sweep(range(10 if quick else 200))
+    rows = [
         {"benchmark": "elevator: one full run, cold (cogarch run, with report and figures)",
          "measured": cold, "unit": "s", "target": "<= 15 s", "passed": cold <= 15.0 and code == 0,
          "reference": f"exit code {code}"},
         {"benchmark": "elevator: one run, warm (median over the seeds)",
-         "measured": statistics.median(walls), "unit": "s", "target": "<= 15 s",
-         "passed": statistics.median(walls) <= 15.0,
-         "reference": f"max {max(walls):.1f} s; simulated {statistics.median(sims):.0f} s median"},
-        {"benchmark": f"elevator: success rate over {len(walls)} seeds",
-         "measured": rate, "unit": "%", "target": ">= 95 %", "passed": rate >= 95.0,
-         "reference": f"failures: {reasons}"},
+         "measured": statistics.median(plain["walls"]), "unit": "s", "target": "<= 5 s",
+         "passed": statistics.median(plain["walls"]) <= 5.0,
+         "reference": f"max {max(plain['walls']):.1f} s; simulated "
+                      f"{statistics.median(plain['sims']):.0f} s median"},
+        {"benchmark": f"elevator: success rate, default (less helpful) world, {plain['runs']} seeds",
+         "measured": plain["rate"], "unit": "%", "target": ">= 95 %, 0 crashes",
+         "passed": plain["rate"] >= 95.0 and plain["crashes"] == 0,
+         "reference": f"failures: {_reasons(plain['failures'])}"},
     ]
+    for fault in FAULT_VARIANTS:
+        result = sweep(range(5 if quick else 50), faults=(fault,))
+        rows.append({"benchmark": f"elevator: success rate, {fault}, {result['runs']} seeds",
+                     "measured": result["rate"], "unit": "%", "target": ">= 90 %, 0 crashes",
+                     "passed": result["rate"] >= 90.0 and result["crashes"] == 0,
+                     "reference": f"failures: {_reasons(result['failures'])}"})
+    helpful = sweep(range(10 if quick else 200), world="helpful")
+    rows.append({"benchmark": f"elevator: success rate, helpful world, {helpful['runs']} seeds "
+                              "(for comparison)",
+                 "measured": helpful["rate"], "unit": "%", "target": "reported",
+                 "passed": helpful["crashes"] == 0,
+                 "reference": f"failures: {_reasons(helpful['failures'])}"})
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--seeds", default="0:20", help="first:last (exclusive), default 0:20")
+    parser.add_argument("--world", default="less_helpful", choices=("less_helpful", "helpful"))
+    parser.add_argument("--fault", action="append", default=[])
+    args = parser.parse_args()
+    first, last = (int(v) for v in args.seeds.split(":"))
+    result = sweep(range(first, last), args.world, tuple(args.fault), echo=True)
+    print(f"{args.world} {'+'.join(args.fault) or 'plain'} seeds {args.seeds}: "
+          f"{result['successes']}/{result['runs']} ({result['rate']:.0f} %), "
+          f"{result['crashes']} crashes, warm wall median {statistics.median(result['walls']):.1f} s, "
+          f"sim median {statistics.median(result['sims']):.0f} s")
+
+
+if __name__ == "__main__":
+    main()

@@ -145,3 +145,87 @@ def test_fault_first_request_unanswered_then_refused(config):
     assert answers[0] == []                      # nobody answers the first request
     assert answers[1] and all("No" in a for a in answers[1])   # everybody refuses the second
     assert any("pressed the button" in a or "reach" in a for a in answers[2])
+
+
+# ------------------------------------------------------------------ the less helpful world
+def test_the_default_world_is_less_helpful_and_the_helpful_one_is_as_before(config):
+    from cogarch.sim.people_sensor import FER2013_CONFUSION
+
+    less, helpful = build_world(config, 3), build_world(config, 3, world="helpful")
+    assert less.world == "less_helpful" and helpful.world == "helpful"
+    assert less.scenario.people_sensor.mood_confusion == FER2013_CONFUSION
+    assert helpful.scenario.people_sensor.mood_confusion is None
+    assert all(p.dialogue.varied for p in less.scenario.people)
+    assert not any(p.dialogue.varied or p.dialogue.wrong_floor_rate for p in
+                   helpful.scenario.people)
+    assert 0.0 <= less.wrong_floor_rate <= 0.15 and less.cab_spots is not None
+    # The helpful world draws exactly what it drew before the less helpful one existed.
+    assert [replace_dialogue(p) for p in less.scenario.people] == \
+        [replace_dialogue(p) for p in helpful.scenario.people]
+    with pytest.raises(ConfigError, match="unknown world"):
+        build_world(config, 3, world="friendly")
+
+
+def replace_dialogue(person):
+    from dataclasses import replace
+
+    return replace(person, dialogue=None)
+
+
+def test_less_helpful_config_keys_are_checked(tmp_path):
+    text = (CHALLENGE / "config.yaml").read_text()
+    for bad, message in [("  wrong_floor_rate: [0.3, 0.1]", "min <= max"),
+                         ("  mood_confusion: [[1, 0], [0, 1]]", "row of 3"),
+                         ("  colour: red", "colour")]:
+        body = text.replace("  wrong_floor_rate: [0.0, 0.15]  # each seed",
+                            bad + "\n  # each seed") if "wrong" in bad else \
+            text.replace("  mood_confusion: fer2013 ", bad + "\n  #") if "mood" in bad else \
+            text + bad + "\n"
+        for name in ("mission.yaml", "problem.pddl", "world.yaml", "navigation.yaml",
+                     "shop_list.json"):
+            (tmp_path / name).write_text((CHALLENGE / name).read_text())
+        (tmp_path / "config.yaml").write_text(body)
+        with pytest.raises(ConfigError, match=message):
+            load_config(tmp_path)
+
+
+def test_simulated_people_answer_in_varied_words_and_are_sometimes_wrong():
+    from cogarch.sim.conversation import Conversation
+    from cogarch.sim.dialogue_behaviour import DialogueBehaviour
+    from cogarch.sim.scenario import parse_scenario
+    from cogarch.tier4_skills.dialogue.understanding import understand
+
+    world = World.from_scenario(parse_scenario("""
+map: {rooms: [[0, 0, 6, 4]]}
+robot: {start: [1.0, 2.0, 0.0]}
+people: [{id: p, position: [2.0, 2.0]}]
+elevator: {cab: [4.0, 0.5, 5.5, 2.0], door: [4.0, 2.5, 5.0, 2.5], floors: [0, 1, 2, 3], floor: 2}
+"""), 0)
+    person = world.people_by_id["p"]
+    person.dialogue = DialogueBehaviour(varied=True, wrong_floor_rate=0.3, response_delay=0.0)
+    texts, floors = set(), []
+    for k in range(60):
+        conversation = Conversation(world)  # a fresh memory: a new draw of what they believe
+        conversation.robot_says("Excuse me, which floor is this?", "p")
+        world.step(0.1)
+        conversation.step()
+        for u in conversation.heard():
+            texts.add(u.text)
+            reading = understand(u.text)
+            if reading.floor is not None:
+                floors.append(reading.floor)
+    assert len(texts) >= 8  # varied wording
+    # They stand on the ground floor: mostly right, sometimes one floor off.
+    assert floors.count(1) >= 1 and set(floors) <= {0, 1}
+    assert floors.count(0) >= len(floors) // 2
+
+
+def test_camera_misreads_moods_by_the_confusion_matrix():
+    import numpy as np
+
+    from cogarch.sim.people_sensor import FER2013_CONFUSION, PeopleSensorSpec
+
+    accuracy = np.mean([FER2013_CONFUSION[i][i] for i in range(3)])
+    assert 0.6 <= accuracy <= 0.7
+    with pytest.raises(ValueError, match="sum to 1"):
+        PeopleSensorSpec(mood_confusion=((1.0, 0.0, 0.0), (0.5, 0.0, 0.0), (0.0, 0.0, 1.0)))

@@ -20,6 +20,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--split", action="store_true",
                         help="run the people detector in a second process (zenoh, loopback), "
                              "in lockstep: same score as in one process")
+    parser.add_argument("--world", choices=("less_helpful", "helpful"), default="less_helpful",
+                        help="less_helpful (default): varied and sometimes wrong answers, "
+                             "misread moods, riders anywhere; helpful: fixed answers, always "
+                             "right, perfect moods (for comparison)")
     parser.set_defaults(handler=_run)
 
 
@@ -27,4 +31,4 @@ def _run(args: argparse.Namespace) -> int:
     from cogarch.elevator.run import main_run
 
     return main_run(args.challenge, args.seed, args.out, tuple(args.fault), quiet=args.quiet,
-                    split=args.split)
+                    split=args.split, world=args.world)

@@ -34,6 +34,8 @@ class Passenger:
         state: one of PASSENGER_STATES.
         spot: the cab spot taken while boarding and riding.
         pressed: whether they pressed their destination button.
+        exit_delay: seconds they take, once the doors open at their floor, before they
+            step out (someone finishing a conversation, looking up from their phone).
     """
 
     id: str
@@ -41,6 +43,8 @@ class Passenger:
     state: str = "waiting"
     spot: Point | None = None
     pressed: bool = False
+    exit_delay: float = 0.0
+    ready_at: float | None = None
 
 
 @dataclass(frozen=True)
@@ -83,6 +87,20 @@ class CabGeometry:
             hall_spots = ((cx - 1.6, dy + 0.6), (cx + 1.4, dy + 0.6), (cx - 1.8, dy + 2.0),
                           (cx + 1.6, dy + 2.0))
         return cls(spots, hall_spots, (cx, dy + 0.7), (cx, dy - 0.5))
+
+    def anywhere(self, cab: tuple[float, float, float, float], order: list[int]) -> CabGeometry:
+        """The same doorway and hall, with riders standing where they like: the spots of a
+        3 x 3 grid over the cab, taken in ``order`` (a permutation of 0..8, drawn per seed),
+        the robot's corner and the way through the doorway included."""
+        xmin, ymin, xmax, ymax = cab
+        margin = 0.3
+        grid = [(xmin + margin + i * 0.5 * (xmax - xmin - 2 * margin),
+                 ymin + margin + j * 0.5 * (ymax - ymin - 2 * margin - 0.3))
+                for j in range(3) for i in range(3)]
+        if sorted(order) != list(range(len(grid))):
+            raise ValueError(f"order must be a permutation of 0..{len(grid) - 1}, got {order}")
+        return CabGeometry(tuple(grid[k] for k in order), self.hall_spots, self.door_outside,
+                           self.door_inside)
 
 
 class ElevatorPassengers(Component):
@@ -216,7 +234,13 @@ class ElevatorPassengers(Component):
                     person.behaviour, person.anchor = "static", (person.x, person.y)
                     self._note(p, "missed the cab")
             elif p.state == "riding":
-                if open_floor == p.destination and person.floor == p.destination:
+                if open_floor != p.destination or person.floor != p.destination:
+                    p.ready_at = None
+                else:
+                    if p.ready_at is None:
+                        p.ready_at = world.time + p.exit_delay
+                    if world.time < p.ready_at:
+                        continue  # about to step out, late
                     spot = self._free_spot(self.geometry.hall_spots, person.floor) \
                         or self.geometry.door_outside
                     p.state, p.spot = "leaving", None

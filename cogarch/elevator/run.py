@@ -24,7 +24,7 @@ import numpy as np
 from cogarch.components import Component
 from cogarch.elevator.datahub import DataHub, DataHubService
 from cogarch.elevator.faults import ElevatorFaults
-from cogarch.elevator.passengers import ElevatorPassengers
+from cogarch.elevator.passengers import CabGeometry, ElevatorPassengers
 from cogarch.elevator.scoring import FloorRecognition, MissionRecord, Score, score_run
 from cogarch.elevator.world import ChallengeConfig, SciRocWorld, build_world, load_config
 from cogarch.errors import CogarchError, ConfigError
@@ -226,7 +226,12 @@ def build_runtime(config: ChallengeConfig, sworld: SciRocWorld, echo: TextIO | N
     _elevator_node(graph, config)
 
     # Sim-side behaviour first, so that people react in the same tick as the world.
-    runtime.add(ElevatorPassengers(world, sworld.passengers))
+    cab = world.elevator
+    assert cab is not None
+    geometry = CabGeometry.for_cab(cab.cab, cab.door.segment)
+    if sworld.cab_spots is not None:
+        geometry = geometry.anywhere(cab.cab, sworld.cab_spots)
+    runtime.add(ElevatorPassengers(world, sworld.passengers, geometry))
     runtime.activate("elevator_passengers")
     if sworld.faults:
         runtime.add(ElevatorFaults(world, sworld.faults, sworld.door_blocker))
@@ -254,7 +259,7 @@ def build_runtime(config: ChallengeConfig, sworld: SciRocWorld, echo: TextIO | N
 def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None,
                   faults: tuple[str, ...] = (), echo: TextIO | None = None,
                   figures: bool = True, time_limit: float | None = None,
-                  split: bool = False) -> ChallengeResult:
+                  split: bool = False, world: str = "less_helpful") -> ChallengeResult:
     """Run the challenge in ``path`` once and score it.
 
     Args:
@@ -267,6 +272,8 @@ def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None
         time_limit: seconds of simulated time; the config's (SciRoc: 300) when None.
         split: run the people detector in a second process, in lockstep over zenoh
             (:mod:`cogarch.transport.lockstep`); the same seed gives the same run.
+        world: ``less_helpful`` (default) or ``helpful``
+            (:func:`cogarch.elevator.world.build_world`).
 
     Raises:
         ConfigError: bad input files (before anything runs).
@@ -277,7 +284,7 @@ def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None
         if not time_limit > 0:
             raise ConfigError(f"the time limit must be > 0 s, got {time_limit}", key="time_limit")
         config = replace(config, time_limit=float(time_limit))
-    sworld = build_world(config, seed, faults)
+    sworld = build_world(config, seed, faults, world)
     runtime, world, machine = build_runtime(config, sworld, echo)
     split_run = None
     if split:
@@ -285,7 +292,7 @@ def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None
 
         split_run = SplitPeopleDetector(runtime)
     if echo is not None:
-        print(f"cogarch run: {config.directory} seed {seed}"
+        print(f"cogarch run: {config.directory} seed {seed}, {sworld.world.replace('_', ' ')} world"
               + (f", faults {', '.join(sworld.faults)}" if sworld.faults else ""), file=echo)
     failure: str | None = None
     try:
@@ -401,6 +408,8 @@ def _report(runtime: Any, world: World, machine: Any, config: ChallengeConfig,
     report = score.to_dict()
     report.update({
         "seed": sworld.seed,
+        "world": sworld.world,
+        "wrong_floor_rate": round(sworld.wrong_floor_rate, 3),
         "faults": list(sworld.faults),
         "target_floor": DataHub.load(config.shop_list).target_floor(),
         "target_floor_believed": machine.blackboard.get("target_floor"),
@@ -486,10 +495,10 @@ def draw_trajectory(world: World, path: Path, title: str) -> Path:
 
 
 def main_run(path: str, seed: int, out: str | None, faults: tuple[str, ...],
-             quiet: bool = False, split: bool = False) -> int:
+             quiet: bool = False, split: bool = False, world: str = "less_helpful") -> int:
     """The ``cogarch run`` command's body: exit 0 on success, 1 on a failed run."""
     result = run_challenge(path, seed, out, faults, echo=None if quiet else sys.stdout,
-                           split=split)
+                           split=split, world=world)
     if not result.success and not quiet:
         print(f"failed: {result.score.reason}", file=sys.stdout)
     return 0 if result.success else 1

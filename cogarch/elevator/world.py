@@ -28,7 +28,39 @@ FAULTS: dict[str, str] = {
 }
 
 CONFIG_KEYS = ("mission", "problem", "world", "navigation", "shop_list", "time_limit", "robot", "elevator", "passengers",
-               "variation", "faults", "door_blocker")
+               "variation", "faults", "door_blocker", "less_helpful")
+
+#: The worlds a run can be in: ``less_helpful`` (the default) and ``helpful``.
+WORLDS = ("less_helpful", "helpful")
+
+
+@dataclass(frozen=True)
+class LessHelpful:
+    """What the default world does that the helpful one does not (config ``less_helpful``).
+
+    Attributes:
+        varied_replies: people answer in varied wording from the simulator's corpus
+            (cogarch/sim/replies.yaml) instead of one fixed sentence per request.
+        wrong_floor_rate: (min, max): each seed draws the rate at which people are wrong
+            about the floor (say the one above or below), per person and floor.
+        dont_know_rate: the rate at which a person does not know which floor it is.
+        silence_rate: the rate at which a person says nothing to one question.
+        mood_confusion: the camera's mood confusion matrix (rows: true mood, columns: read,
+            in MOODS order), or None for a perfect reading.
+        riders_anywhere: riders stand where they like in the cab (a 3 x 3 grid of spots in
+            an order drawn per seed), not along its right-hand wall.
+        late_exit_rate: the share of riders who step out late at their floor.
+        late_exit_delay: (min, max) seconds those riders take.
+    """
+
+    varied_replies: bool = True
+    wrong_floor_rate: tuple[float, float] = (0.0, 0.15)
+    dont_know_rate: float = 0.1
+    silence_rate: float = 0.05
+    mood_confusion: tuple[tuple[float, ...], ...] | None = None
+    riders_anywhere: bool = True
+    late_exit_rate: float = 0.3
+    late_exit_delay: tuple[float, float] = (1.5, 5.0)
 
 
 @dataclass(frozen=True)
@@ -65,6 +97,7 @@ class ChallengeConfig:
         faults: fault variants injected in every run of this config.
         door_blocker: the person who stands in the doorway in the ``door_blocked`` variant.
         scenario: the arena, loaded.
+        less_helpful: what the default world adds to the helpful one.
     """
 
     directory: Path
@@ -81,17 +114,28 @@ class ChallengeConfig:
     faults: tuple[str, ...]
     door_blocker: str | None
     scenario: Scenario
+    less_helpful: LessHelpful = field(default_factory=LessHelpful)
 
 
 @dataclass
 class SciRocWorld:
-    """One run's world: the scenario to simulate, who rides where, the faults."""
+    """One run's world: the scenario to simulate, who rides where, the faults.
+
+    Attributes:
+        world: ``less_helpful`` or ``helpful``.
+        cab_spots: the order riders take the cab's grid spots in (riders anywhere), or None
+            for the right-hand wall.
+        wrong_floor_rate: the rate drawn for this seed.
+    """
 
     scenario: Scenario
     passengers: list[Passenger]
     faults: tuple[str, ...]
     seed: int
     door_blocker: str | None = None
+    world: str = "less_helpful"
+    cab_spots: list[int] | None = None
+    wrong_floor_rate: float = 0.0
 
 
 def _path(node: Located, base: Path) -> Path:
@@ -156,9 +200,65 @@ def load_config(path: str | Path) -> ChallengeConfig:
     if door_blocker is not None and door_blocker not in people:
         raise ConfigError(f"no person '{door_blocker}' in {world.name}", file=str(path),
                           key="door_blocker")
+    less_helpful = LessHelpful()
+    less_node = doc.get("less_helpful", None)
+    if less_node is not None:
+        less_helpful = _read_less_helpful(less_node)
     doc.finish()
     return ChallengeConfig(base, mission, problem, world, navigation, shop_list, time_limit, robot, elevator,
-                           passengers, variation, faults, door_blocker, scenario)
+                           passengers, variation, faults, door_blocker, scenario, less_helpful)
+
+
+def _rate(node: Located) -> float:
+    return node.number(minimum=0, maximum=1)
+
+
+def _rate_range(node: Located) -> tuple[float, float]:
+    if isinstance(node.value, (int, float)):
+        value = _rate(node)
+        return (value, value)
+    low, high = node.numbers((2,), "a rate or [min, max] rates")
+    if not 0 <= low <= high <= 1:
+        raise node.error(f"expected 0 <= min <= max <= 1, got {[low, high]}")
+    return (float(low), float(high))
+
+
+def _read_less_helpful(node: Located) -> LessHelpful:
+    from cogarch.sim.people_sensor import FER2013_CONFUSION
+
+    d = LessHelpful()
+    sec = node.section()
+    confusion = d.mood_confusion
+    confusion_node = sec.get("mood_confusion", None)
+    if confusion_node is not None:
+        if confusion_node.value == "fer2013":
+            confusion = FER2013_CONFUSION
+        elif confusion_node.value in (None, "perfect"):
+            confusion = None
+        else:
+            rows = tuple(tuple(float(v) for v in row.numbers((len(MOODS),), "a row of "
+                                                             f"{len(MOODS)} probabilities"))
+                         for row in confusion_node.items())
+            if len(rows) != len(MOODS) or any(abs(sum(r) - 1.0) > 1e-6 for r in rows):
+                raise confusion_node.error(f"expected 'fer2013', 'perfect' or {len(MOODS)} rows "
+                                           f"(true {', '.join(MOODS)}) of probabilities that "
+                                           "each sum to 1")
+            confusion = rows
+    delay = sec.value("late_exit_delay", lambda n: n.numbers((2,), "[min, max] seconds"),
+                      d.late_exit_delay)
+    if not 0 <= delay[0] <= delay[1]:
+        raise sec.get("late_exit_delay").error(f"expected 0 <= min <= max, got {list(delay)}")
+    out = LessHelpful(
+        varied_replies=sec.value("varied_replies", Located.boolean, d.varied_replies),
+        wrong_floor_rate=sec.value("wrong_floor_rate", _rate_range, d.wrong_floor_rate),
+        dont_know_rate=sec.value("dont_know_rate", _rate, d.dont_know_rate),
+        silence_rate=sec.value("silence_rate", _rate, d.silence_rate),
+        mood_confusion=confusion,
+        riders_anywhere=sec.value("riders_anywhere", Located.boolean, d.riders_anywhere),
+        late_exit_rate=sec.value("late_exit_rate", _rate, d.late_exit_rate),
+        late_exit_delay=(float(delay[0]), float(delay[1])))
+    sec.finish()
+    return out
 
 
 def _read_variation(node: Located, people: set[str]) -> Variation:
@@ -188,12 +288,22 @@ def _read_variation(node: Located, people: set[str]) -> Variation:
     return Variation(jitter, moods, weights, delay)
 
 
-def build_world(config: ChallengeConfig, seed: int, faults: tuple[str, ...] = ()) -> SciRocWorld:
+def build_world(config: ChallengeConfig, seed: int, faults: tuple[str, ...] = (),
+                world: str = "less_helpful") -> SciRocWorld:
     """The arena of one run: people varied by ``seed``, the config's faults plus ``faults``.
 
+    Args:
+        world: ``less_helpful`` (the default: varied and sometimes wrong answers, misread
+            moods, riders anywhere, late exits, as in config ``less_helpful``) or
+            ``helpful`` (fixed sentences, always right, perfect moods, riders along the
+            right-hand wall); the helpful world of a seed is the same as before the less
+            helpful one existed.
+
     Raises:
-        ConfigError: an unknown fault name.
+        ConfigError: an unknown fault or world name.
     """
+    if world not in WORLDS:
+        raise ConfigError(f"unknown world '{world}'; known: {', '.join(WORLDS)}", key="world")
     for fault in faults:
         if fault not in FAULTS:
             from cogarch.errors import closest
@@ -237,7 +347,31 @@ def build_world(config: ChallengeConfig, seed: int, faults: tuple[str, ...] = ()
                           "config", file=str(config.directory / "config.yaml"), key="door_blocker")
     if blocker is not None:
         passengers = [p for p in passengers if p.id != blocker]
-    return SciRocWorld(scenario.with_people(people), passengers, all_faults, seed, blocker)
+    arena = scenario.with_people(people)
+    if world == "helpful":
+        return SciRocWorld(arena, passengers, all_faults, seed, blocker, world)
+    return _less_helpful(config.less_helpful, arena, passengers, all_faults, seed, blocker)
+
+
+def _less_helpful(less: LessHelpful, arena: Scenario, passengers: list[Passenger],
+                  faults: tuple[str, ...], seed: int, blocker: str | None) -> SciRocWorld:
+    """The helpful world of a seed made less helpful, from a random stream of its own (the
+    helpful world's draws stay the same)."""
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 0xE04, 1]))
+    wrong = float(rng.uniform(*less.wrong_floor_rate))
+    people = [replace(p, dialogue=replace(p.dialogue, varied=less.varied_replies,
+                                          wrong_floor_rate=wrong,
+                                          dont_know_rate=less.dont_know_rate,
+                                          silence_rate=less.silence_rate))
+              for p in arena.people]
+    arena = replace(arena.with_people(people),
+                    people_sensor=replace(arena.people_sensor, mood_confusion=less.mood_confusion))
+    order = [int(k) for k in rng.permutation(9)] if less.riders_anywhere else None
+    late = []
+    for p in passengers:
+        is_late, delay = rng.random(), rng.uniform(*less.late_exit_delay)
+        late.append(replace(p, exit_delay=float(delay) if is_late < less.late_exit_rate else 0.0))
+    return SciRocWorld(arena, late, faults, seed, blocker, "less_helpful", order, wrong)
 
 
 def _in_cab(scenario: Scenario, x: float, y: float) -> bool:

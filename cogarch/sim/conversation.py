@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from cogarch.robot import Utterance
 from cogarch.sim.dialogue_behaviour import recognise_intent
@@ -44,6 +44,9 @@ class Conversation:
         self._pending: list[_PendingReply] = []
         self._heard: list[Utterance] = []
         self._called_attention: set[str] = set()
+        self._floor_belief: dict[tuple[str, int], int | None] = {}  # (person, true floor)
+        self._floor_said: dict[str, int] = {}  # what each person last said the floor was
+        self.robot_target: int | None = None  # the floor the robot said it goes to
 
     def robot_says(self, text: str, to: str | None = None) -> None:
         """The robot speaks; listeners schedule their answers."""
@@ -51,16 +54,27 @@ class Conversation:
         now = world.time
         self.transcript.append(Utterance("robot", text, now))
         intent, floor = recognise_intent(text)
+        if "going to floor" in text.lower() and floor is not None:
+            self.robot_target = floor
         listeners = self._listeners(to)
         answered_one = False
         for person in listeners:
             behaviour = person.dialogue
             # One draw per listener keeps the random stream independent of who answers.
             draw = float(world.rng_dialogue.random())
+            varied = behaviour.varied or behaviour.wrong_floor_rate > 0 or \
+                behaviour.dont_know_rate > 0 or behaviour.silence_rate > 0
+            # Words and silence draw from their own numbers, only in a world that varies them
+            # (the helpful world's random stream stays as it was).
+            words, silence = (float(world.rng_dialogue.random()),
+                              float(world.rng_dialogue.random())) if varied else (0.0, 1.0)
             if not behaviour.willing_to_interact or intent is None or intent not in behaviour.intents:
                 continue
             if intent in _ONE_ANSWER and answered_one:
                 continue
+            if silence < behaviour.silence_rate and intent not in ("greet", "farewell"):
+                continue  # heard it, and says nothing
+            self._words = words
             reply, action = self._answer(person, intent, floor,
                                          draw < behaviour.compliance_for(person.mood))
             answered_one = True
@@ -86,11 +100,25 @@ class Conversation:
         behaviour = person.dialogue
         world = self.world
         if intent == "greet":
-            return behaviour.reply("greet"), None
+            return self._say(behaviour, "greet"), None
         if intent == "farewell":
-            return behaviour.reply("farewell"), None
+            return self._say(behaviour, "farewell"), None
         if intent == "ask_floor":
-            return behaviour.reply("ask_floor", floor=self._floor_of(person)), None
+            believed = self._believed_floor(person)
+            if believed is None:
+                return self._say(behaviour, "dont_know"), None
+            self._floor_said[person.id] = believed
+            if self.robot_target is not None and believed != self.robot_target and \
+                    behaviour.varied and self._words < 0.15:
+                return self._say(behaviour, "not_yours"), None
+            return self._say(behaviour, "ask_floor", floor=believed), None
+        if intent == "confirm":
+            said = self._floor_said.get(person.id)
+            if said is None:
+                return self._say(behaviour, "dont_know"), None
+            if floor == said:
+                return self._say(behaviour, "confirm_yes", floor=said), None
+            return self._say(behaviour, "confirm_no", floor=said), None
         if intent == "call_elevator":
             # The hall button calls the cab to the floor where the person stands.
             return self._press(person, person.floor, complies, "call_elevator")
@@ -98,24 +126,48 @@ class Conversation:
             return self._press(person, floor, complies, "press_button")
         # make_way
         if not complies:
-            return behaviour.reply("refuse"), None
+            return self._say(behaviour, "refuse"), None
         spot = world.step_aside_spot(person)
         if spot is None:
-            return behaviour.reply("refuse"), None
-        return behaviour.reply("make_way"), lambda: world.move_person_to(person.id, spot)
+            return self._say(behaviour, "refuse"), None
+        return self._say(behaviour, "make_way"), lambda: world.move_person_to(person.id, spot)
 
     def _press(self, person: SimPerson, floor: int | None, complies: bool,
                reply: str) -> tuple[str, Callable[[], None] | None]:
         behaviour = person.dialogue
         world = self.world
         if floor is None:
-            return behaviour.reply("press_button.no_floor"), None
+            return self._say(behaviour, "press_button.no_floor"), None
         if not complies:
-            return behaviour.reply("refuse"), None
+            return self._say(behaviour, "refuse"), None
         elevator = world.elevator
         if elevator is None or floor not in elevator.floors or not self._reaches_buttons(person):
-            return behaviour.reply("press_button.out_of_reach"), None
-        return behaviour.reply(reply, floor=floor), lambda: world.press_elevator(floor, person.id)
+            return self._say(behaviour, "press_button.out_of_reach"), None
+        return self._say(behaviour, reply, floor=floor), lambda: world.press_elevator(floor, person.id)
+
+    def _say(self, behaviour: Any, key: str, **values: object) -> str:
+        return behaviour.reply(key, getattr(self, "_words", 0.0), **values)
+
+    def _believed_floor(self, person: SimPerson) -> int | None:
+        """The floor the person thinks the cab is at: sometimes not sure, sometimes wrong
+        (one above or below), drawn once per floor so that they say the same when asked
+        again."""
+        true = self._floor_of(person)
+        key = (person.id, true)
+        if key not in self._floor_belief:
+            behaviour = person.dialogue
+            believed: int | None = true
+            if behaviour.wrong_floor_rate > 0 or behaviour.dont_know_rate > 0:
+                rng = self.world.rng_dialogue
+                unsure, wrong, up = (float(v) for v in rng.random(3))
+                floors = list(self.world.elevator.floors) if self.world.elevator else [true]
+                if unsure < behaviour.dont_know_rate:
+                    believed = None
+                elif wrong < behaviour.wrong_floor_rate:
+                    near = [f for f in (true + 1, true - 1) if f in floors] or [true]
+                    believed = near[0] if up < 0.5 or len(near) == 1 else near[1]
+            self._floor_belief[key] = believed
+        return self._floor_belief[key]
 
     def _floor_of(self, person: SimPerson) -> int:
         elevator = self.world.elevator

@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
 
 #: The requests a simulated person can understand, in the order they are matched.
-INTENTS = ("call_elevator", "press_button", "ask_floor", "make_way", "greet", "farewell")
+INTENTS = ("confirm", "call_elevator", "press_button", "ask_floor", "make_way", "greet",
+           "farewell")
 
 #: Probability of doing what the robot asks, by mood, when a person has no explicit compliance.
 COMPLIANCE_BY_MOOD = {"positive": 1.0, "neutral": 0.8, "negative": 0.3}
@@ -23,7 +27,52 @@ DEFAULT_REPLIES = {
     "farewell": "Goodbye!",
     "refuse": "No, sorry.",
     "attention": "Hello robot!",
+    "dont_know": "I don't know.",
+    "confirm_yes": "Yes.",
+    "confirm_no": "No, floor {n}.",
+    "not_yours": "Not yours yet.",
 }
+
+#: The simulator's corpus of varied replies (one variant drawn per answer).
+CORPUS_PATH = Path(__file__).with_name("replies.yaml")
+
+_ORDINAL_WORDS = ["ground", "first", "second", "third", "fourth", "fifth", "sixth", "seventh",
+                  "eighth", "ninth", "tenth"]
+_CARDINAL_WORDS = ["zero", "one", "two", "three", "four", "five", "six", "seven", "eight",
+                   "nine", "ten"]
+_NTH = {1: "1st", 2: "2nd", 3: "3rd"}
+
+
+@lru_cache(maxsize=4)
+def load_reply_corpus(path: str | Path = CORPUS_PATH) -> dict[str, tuple[str, ...]]:
+    """The reply variants by key (see replies.yaml).
+
+    Raises:
+        ConfigError: an unknown key or a key without variants.
+    """
+    from cogarch.sim.yaml_document import load_yaml
+
+    doc = load_yaml(Path(path)).section()
+    corpus: dict[str, tuple[str, ...]] = {}
+    for key, node in doc:
+        base = key.split(".ground")[0]
+        if base not in DEFAULT_REPLIES:
+            raise node.error(f"unknown reply '{key}'; expected one of {', '.join(DEFAULT_REPLIES)}")
+        variants = tuple(item.text() for item in node.items())
+        if not variants:
+            raise node.error(f"reply '{key}' needs at least one variant")
+        corpus[key] = variants
+    return corpus
+
+
+def floor_fields(floor: int) -> dict[str, Any]:
+    """The ways a reply template names a floor: {n}, {word}, {ordinal}, {nth}, {floor}."""
+    word = _CARDINAL_WORDS[floor] if 0 <= floor < len(_CARDINAL_WORDS) else str(floor)
+    ordinal = _ORDINAL_WORDS[floor] if 0 <= floor < len(_ORDINAL_WORDS) else f"{floor}th"
+    teen = floor % 100 in (11, 12, 13)
+    nth = "ground" if floor == 0 else f"{floor}{'th' if teen else _NTH.get(floor % 10, 'th')[-2:]}"
+    return {"n": floor, "word": word, "ordinal": ordinal, "nth": nth, "floor": floor}
+
 
 _NUMBER_WORDS = {
     "ground": 0, "zero": 0, "one": 1, "first": 1, "two": 2, "second": 2, "three": 3, "third": 3,
@@ -32,6 +81,7 @@ _NUMBER_WORDS = {
 }
 
 _PATTERNS = {
+    "confirm": re.compile(r"\bdid you say\b|\bis that (right|correct)\b"),
     "call_elevator": re.compile(r"\bcall (the |an )?(elevator|lift)\b"),
     "press_button": re.compile(r"\b(press|push|button)\b"),
     "ask_floor": re.compile(r"\b(which|what) floor\b|\bfloor is (this|it)\b|\bthis floor\b"),
@@ -77,6 +127,12 @@ class DialogueBehaviour:
         response_delay: seconds between hearing the robot and answering.
         intents: the intents this person answers; others are ignored.
         replies: texts overriding DEFAULT_REPLIES, by the same keys.
+        varied: draw each reply from the simulator's corpus (replies.yaml) instead of the
+            one fixed sentence per key (``replies`` still win).
+        wrong_floor_rate: probability that the person is wrong about the floor (says the
+            one above or below), drawn once per floor they are asked about.
+        dont_know_rate: probability of not knowing which floor it is (once per floor).
+        silence_rate: probability of not answering one question at all.
     """
 
     willing_to_interact: bool = True
@@ -86,10 +142,26 @@ class DialogueBehaviour:
     response_delay: float = 1.0
     intents: tuple[str, ...] = INTENTS
     replies: dict[str, str] = field(default_factory=dict)
+    varied: bool = False
+    wrong_floor_rate: float = 0.0
+    dont_know_rate: float = 0.0
+    silence_rate: float = 0.0
 
     def compliance_for(self, mood: str) -> float:
         return self.compliance if self.compliance is not None else COMPLIANCE_BY_MOOD[mood]
 
-    def reply(self, key: str, **values: object) -> str:
-        template = self.replies.get(key, DEFAULT_REPLIES[key])
-        return template.format(**values)
+    def reply(self, key: str, draw: float = 0.0, **values: object) -> str:
+        """The reply for ``key``; ``draw`` in [0, 1) picks the variant when ``varied``."""
+        if key in self.replies or not self.varied:
+            template = self.replies.get(key, DEFAULT_REPLIES[key])
+        else:
+            corpus = load_reply_corpus()
+            floor = values.get("floor")
+            variants = corpus.get(f"{key}.ground") if floor == 0 and f"{key}.ground" in corpus \
+                else corpus.get(key)
+            template = variants[int(draw * len(variants)) % len(variants)] if variants \
+                else DEFAULT_REPLIES[key]
+        if isinstance(values.get("floor"), int):
+            values = {**floor_fields(int(values["floor"])), **values}  # type: ignore[arg-type]
+        text = template.format(**values)
+        return text[:1].upper() + text[1:]

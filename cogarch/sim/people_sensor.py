@@ -26,6 +26,9 @@ class PeopleSensorSpec:
         position_noise: std (m) of the Gaussian position error, per axis.
         miss_rate: probability of missing a visible person in one frame.
         mood_accuracy: probability the mood read is the true one (else another one).
+        mood_confusion: instead of ``mood_accuracy``, the probability of reading each mood
+            (columns, in MOODS order) for each true mood (rows): a classifier's confusion
+            matrix, e.g. :data:`FER2013_CONFUSION`.
         torso_height: z of the reported point (m).
     """
 
@@ -37,7 +40,29 @@ class PeopleSensorSpec:
     position_noise: float = 0.05
     miss_rate: float = 0.05
     mood_accuracy: float = 1.0
+    mood_confusion: tuple[tuple[float, ...], ...] | None = None
     torso_height: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.mood_confusion is not None:
+            rows = np.asarray(self.mood_confusion, dtype=float)
+            if rows.shape != (len(MOODS), len(MOODS)) or np.any(rows < 0) or \
+                    not np.allclose(rows.sum(axis=1), 1.0, atol=1e-6):
+                raise ValueError(f"mood_confusion must be {len(MOODS)} rows of {len(MOODS)} "
+                                 f"probabilities (true mood -> mood read, in the order "
+                                 f"{', '.join(MOODS)}) that each sum to 1, got {self.mood_confusion}")
+
+
+#: A 3-mood confusion matrix of the order of published FER-2013 results for the
+#: mini-Xception model (about 66 % accuracy over its 7 classes, Arriaga et al. 2017), with
+#: happy/surprise read as positive, angry/disgust/fear/sad as negative: rows are the true
+#: mood, columns the mood read, in MOODS order (positive, neutral, negative); mean accuracy
+#: 0.66. Happy faces are read best, negative ones are often taken for neutral.
+FER2013_CONFUSION: tuple[tuple[float, ...], ...] = (
+    (0.82, 0.12, 0.06),
+    (0.10, 0.62, 0.28),
+    (0.07, 0.39, 0.54),
+)
 
 
 class PeopleSensor:
@@ -97,7 +122,15 @@ class PeopleSensor:
             face = facing and dist[i] <= spec.face_range
             mood = None
             probabilities = None
-            if face:
+            if face and spec.mood_confusion is not None:
+                confusion = np.asarray(spec.mood_confusion)
+                row = np.cumsum(confusion[MOODS.index(person.mood)])
+                read = int(min(np.searchsorted(row, mood_draw[i], side="right"), len(MOODS) - 1))
+                mood = MOODS[read]
+                # What the reading says of the true mood (Bayes, equal priors).
+                column = confusion[:, read] / confusion[:, read].sum()
+                probabilities = {m: float(column[k]) for k, m in enumerate(MOODS)}
+            elif face:
                 if mood_draw[i] < spec.mood_accuracy:
                     mood = person.mood
                 else:

@@ -22,3 +22,15 @@ variation:                       # what changes from seed to seed
 
 faults: []                       # add with --fault: doors_stay_closed, door_blocked, no_press, no_answer
 door_blocker: waiting_back       # who stands in the doorway in the door_blocked variant
+
+# The default world is less helpful than a simulator needs to be (`--world helpful` turns
+# all of this off, for comparison):
+less_helpful:
+  varied_replies: true           # people answer in varied wording (cogarch/sim/replies.yaml)
+  wrong_floor_rate: [0.0, 0.15]  # each seed draws how often people are wrong about the floor
+  dont_know_rate: 0.1            # ... do not know which floor it is
+  silence_rate: 0.05             # ... say nothing to one question
+  mood_confusion: fer2013        # the camera misreads moods (~66 %, FER-2013 mini-Xception-like)
+  riders_anywhere: true          # riders stand where they like in the cab
+  late_exit_rate: 0.3            # riders who step out late at their floor
+  late_exit_delay: [1.5, 5.0]    # s

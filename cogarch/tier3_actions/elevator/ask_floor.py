@@ -33,6 +33,9 @@ class AskFloorAction(ElevatorAction):
     replans to wait for the next stop, and the floor of this stop is ruled out at the next.
     Doors that close before the robot decided end the stop the same way.
 
+    Args:
+        second_opinions: people asked for a second opinion before one answer must do.
+
     Attributes:
         recognitions: (time, floor) for every floor decided.
         answers: (time, speaker, reading) of every answer heard.
@@ -42,8 +45,10 @@ class AskFloorAction(ElevatorAction):
     pddl_action = "ask_floor"
     default_timeout = 25.0
 
-    def __init__(self, name: str | None = None, **kwargs: Any) -> None:
+    def __init__(self, name: str | None = None, *, second_opinions: int = 2,
+                 **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
+        self.second_opinions = int(second_opinions)
         self.recognitions: list[tuple[float, int]] = []
         self.answers: list[tuple[float, str, Reading]] = []
 
@@ -59,6 +64,8 @@ class AskFloorAction(ElevatorAction):
         self._riders = [(float(p[0]), float(p[1])) for p in node.get("riders_seen") or []]
         self._confirming: dict[str, int] = {}  # speaker -> floor asked back about
         self._nobody_else_since: float | None = None
+        self._asked_since_vote = 0
+        self._votes_seen = 0
 
     # ------------------------------------------------------------------ listening
     def _where(self, node: str) -> Point | None:
@@ -126,6 +133,8 @@ class AskFloorAction(ElevatorAction):
     def ask_next(self) -> bool:
         """Ask the next person; False when nobody is left to ask."""
         text = "Excuse me, which floor is this?"
+        if self.belief.votes:
+            self._asked_since_vote += 1
         node, where = self.next_person()
         if node is not None:
             self._asked.append(node)
@@ -148,14 +157,26 @@ class AskFloorAction(ElevatorAction):
             return
         for heard, reading in self.new_readings():
             self.listen(heard.speaker, reading)
-        nobody_else = self._nobody_else_since is not None and \
-            self.now - self._nobody_else_since >= 1.0
+        # One confident answer must do when nobody else is left, or when the next two asked
+        # said nothing of use.
+        nobody_else = (self._nobody_else_since is not None and
+                       self.now - self._nobody_else_since >= 1.0) or \
+            (self._asked_since_vote >= self.second_opinions and not self.question_pending)
+        if not self.decide(nobody_else):
+            self.ask_on()
+
+    def decide(self, nobody_else: bool) -> bool:
+        """Act on the belief: succeed at the target or end the stop elsewhere; False when
+        it cannot decide yet."""
+        votes = len(self.belief.votes)
+        if votes != self._votes_seen:
+            self._votes_seen, self._asked_since_vote = votes, 0
         decision = self.belief.decision(nobody_else)
         if decision == "target":
             self.recognitions.append((self.now, self.floor))
             self.dialogue.say(f"Floor {self.floor}, this is my floor. Thank you!")
             self.succeed()
-            return
+            return True
         if decision == "other":
             _, _, other = self.belief.support()
             if other is not None:
@@ -165,8 +186,12 @@ class AskFloorAction(ElevatorAction):
             self.end_stop(other)
             self.abort(f"this is floor {other}, not floor {self.floor}" if other is not None
                        else f"this is not floor {self.floor}")
-            return
-        if self.question_pending or self._confirming:
+            return True
+        return False
+
+    def ask_on(self) -> None:
+        """Ask the first question, or the next person, unless a question is pending."""
+        if self.done or self.question_pending or self._confirming:
             if self._confirming and not self.question_pending:
                 self._confirming.clear()  # no answer to the question back
             return
@@ -188,6 +213,10 @@ class AskFloorAction(ElevatorAction):
         self.graph.update_node(self.elevator_symbol(), stop_judged_at=self.now,
                                last_stop_floor=floor)
         self.retract("cab_stopped", self.arguments[1])
+
+    def on_timeout(self) -> None:
+        """Out of time: act on a single confident answer rather than on none."""
+        self.decide(nobody_else=True)
 
     def waiting_for(self) -> str:
         yes, no, _ = self.belief.support()

@@ -80,7 +80,7 @@ _NEGATED_FLOOR = re.compile(r"\b(?:not|isn'?t|no longer|past|already passed|left
                             r"(?:the\s+|on\s+|at\s+)?(?:floor\s+)?(-?\d+|[a-z]+)(?:st|nd|rd|th)?\b")
 _NEXT = re.compile(r"\b(the )?(next|following)( one| floor| stop)?\b|\b(one|floor|stop) after "
                    r"(this|that|ours|here)\b|\bafter this( one)?\b|\bone more (stop|floor)\b|"
-                   r"\bnot yet\b")
+                   r"\bnot yet\b|\bnot yours\b|\b(is ?n'?t|not) your floor\b|\ba later one\b")
 _PREVIOUS = re.compile(r"\b(one|floor|stop) before (this|that|here)\b|\bprevious (one|floor|"
                        r"stop)\b|\bthe last (one|stop)\b|\balready passed\b")
 _TOKEN = re.compile(r"-?\d+(?:st|nd|rd|th)?|[a-z]+(?:'[a-z]+)?")
