@@ -82,9 +82,17 @@ class AskFloorAction(ElevatorAction):
         if where is not None:
             self._asked_points.append(where)
 
-    def listen(self, speaker: str, reading: Reading) -> None:
-        """Take one answer into the belief, or ask back."""
+    def listen(self, speaker: str, reading: Reading, voice: str | None = None) -> None:
+        """Take one answer into the belief, or ask back.
+
+        Args:
+            speaker: the graph node the answer is attributed to (whom to ask back).
+            voice: whose voice it was as the robot adapter heard it (the simulator's person,
+                a speech recogniser's speaker id): one voice is one source, even when the
+                attribution to tracked people changes.
+        """
         self.answers.append((self.now, speaker, reading))
+        source = voice or speaker
         self._heard_from(speaker)
         addressable = speaker if self._is_person(speaker) else None
         if reading.floor is not None:
@@ -93,7 +101,7 @@ class AskFloorAction(ElevatorAction):
                 # Confident, or the second word of someone asked back: saying the same
                 # floor again confirms it.
                 confidence = 0.9 if asked_back == reading.floor else reading.confidence
-                self.belief.hear(speaker, reading.floor, max(confidence, reading.confidence))
+                self.belief.hear(source, reading.floor, max(confidence, reading.confidence))
             else:
                 self._confirming[speaker] = reading.floor
                 self.ask(f"Did you say {floor_words(reading.floor)}?", addressable)
@@ -101,11 +109,11 @@ class AskFloorAction(ElevatorAction):
         if speaker in self._confirming:
             floor = self._confirming.pop(speaker)
             if reading.intent == "agree":
-                self.belief.hear(speaker, floor, 0.9)
+                self.belief.hear(source, floor, 0.9)
             return  # a no without a floor: they did not mean it; ask someone else
         if reading.intent == "answer" and reading.relative is not None:
             # "The next one": this is not the robot's floor.
-            self.belief.hear(speaker, None, reading.confidence)
+            self.belief.hear(source, None, reading.confidence)
         elif reading.intent == "question" and self._clarified < 1:
             self._clarified += 1
             self.ask(f"I am going to floor {self.floor}. Could you tell me which floor this "
@@ -156,7 +164,7 @@ class AskFloorAction(ElevatorAction):
             self.abort("the doors closed before the robot knew which floor this is")
             return
         for heard, reading in self.new_readings():
-            self.listen(heard.speaker, reading)
+            self.listen(heard.speaker, reading, getattr(heard, "heard_as", None))
         # One confident answer must do when nobody else is left, or when the next two asked
         # said nothing of use.
         nobody_else = (self._nobody_else_since is not None and

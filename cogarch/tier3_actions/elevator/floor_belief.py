@@ -14,7 +14,8 @@ weighs every source of this stop:
   as a person's confident answer, never wrong about the floor but possibly misheard.
 
 It decides once two sources agree and none disagrees, or once nobody else is left to ask
-and the one answer is confident; when sources disagree it asks again.
+and the one answer is confident (even one the stops make unlikely: doors may open again
+where the cab was); when sources disagree it asks again.
 """
 
 from __future__ import annotations
@@ -81,4 +82,12 @@ class FloorBelief:
             return "target"
         if no >= AGREEING or (nobody_else and no >= ONE_SOURCE):
             return "other"
+        if nobody_else:
+            # Nobody left to ask: a confident answer the stops make unlikely (the cab may
+            # have opened again where it was) is still the best there is.
+            least = IMPLAUSIBLE * ONE_SOURCE
+            if yes > no and yes >= least:
+                return "target"
+            if no > yes and no >= least:
+                return "other"
         return "ask"

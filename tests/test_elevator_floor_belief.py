@@ -1,0 +1,47 @@
+"""Deciding the floor from several sources that may be wrong."""
+
+from __future__ import annotations
+
+from cogarch.tier3_actions.elevator.floor_belief import FloorBelief
+
+
+def test_one_answer_is_not_enough_while_others_can_be_asked() -> None:
+    belief = FloorBelief(target=2)
+    assert belief.decision(nobody_else=False) == "wait"
+    belief.hear("a", 2, 0.95)
+    assert belief.decision(nobody_else=False) == "ask"
+    assert belief.decision(nobody_else=True) == "target"
+    belief.hear("b", 2, 0.9)
+    assert belief.decision(nobody_else=False) == "target"
+
+
+def test_disagreement_asks_again_and_the_majority_wins() -> None:
+    belief = FloorBelief(target=2)
+    belief.hear("a", 2, 0.95)
+    belief.hear("b", 3, 0.95)
+    assert belief.decision(nobody_else=True) == "ask"
+    belief.hear("c", 3, 0.9)
+    assert belief.decision(nobody_else=False) == "other"
+    assert belief.support()[2] == 3
+
+
+def test_not_your_floor_counts_against_the_target() -> None:
+    belief = FloorBelief(target=2)
+    belief.hear("a", None, 0.85)
+    belief.hear("b", 1, 0.95)
+    assert belief.decision(nobody_else=False) == "other"
+
+
+def test_a_floor_the_stops_rule_out_needs_more_than_one_word() -> None:
+    belief = FloorBelief(target=2, ruled_out=frozenset({1}))
+    belief.hear("a", 1, 0.95)
+    belief.hear("b", 1, 0.95)
+    assert belief.decision(nobody_else=False) == "ask"  # two, but both said the last stop
+    assert belief.decision(nobody_else=True) == "other"  # nobody else: the best there is
+
+
+def test_the_same_source_counts_once() -> None:
+    belief = FloorBelief(target=2)
+    belief.hear("a", 2, 0.95)
+    belief.hear("a", 2, 0.95)
+    assert belief.decision(nobody_else=False) == "ask"
