@@ -44,8 +44,10 @@ class AskFloorAction(ElevatorAction):
     name = "ask_floor"
     pddl_action = "ask_floor"
     default_timeout = 25.0
+    # The doors stay open for a limited time: a floor question gets a quick answer or none.
+    default_answer_timeout = 3.5
 
-    def __init__(self, name: str | None = None, *, second_opinions: int = 2,
+    def __init__(self, name: str | None = None, *, second_opinions: int = 1,
                  **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
         self.second_opinions = int(second_opinions)
@@ -165,8 +167,8 @@ class AskFloorAction(ElevatorAction):
             return
         for heard, reading in self.new_readings():
             self.listen(heard.speaker, reading, getattr(heard, "heard_as", None))
-        # One confident answer must do when nobody else is left, or when the next two asked
-        # said nothing of use.
+        # One confident answer must do when nobody else is left, or when the next ones
+        # asked (``second_opinions``) said nothing new.
         nobody_else = (self._nobody_else_since is not None and
                        self.now - self._nobody_else_since >= 1.0) or \
             (self._asked_since_vote >= self.second_opinions and not self.question_pending)

@@ -28,12 +28,15 @@ class ElevatorAction(ActionComponent):
     dependencies = ("dialogue", "people_detector")
     rate_hz = 10.0
     default_timeout = 60.0
+    default_answer_timeout = 6.0
 
     def __init__(self, name: str | None = None, *, timeout: float | None = None,
-                 answer_timeout: float = 6.0, executive: str = "executive",
+                 answer_timeout: float | None = None, executive: str = "executive",
                  **kwargs: Any) -> None:
         super().__init__(name, **kwargs)
         self.timeout = float(self.default_timeout if timeout is None else timeout)
+        answer_timeout = self.default_answer_timeout if answer_timeout is None \
+            else answer_timeout
         for key, value in (("timeout", self.timeout), ("answer_timeout", answer_timeout)):
             if not value > 0:
                 raise ConfigError(f"{key} must be > 0 s, got {value}", key=f"{self.name}.{key}")
