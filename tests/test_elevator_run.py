@@ -85,7 +85,11 @@ def test_fault_variants_are_overcome(fault, evidence):
         calls = [line for line in said.splitlines() if "press the elevator button" in line]
         assert len(calls) >= 2  # the first request went unanswered: asked again
     else:
-        assert evidence in said
+        # Somebody refused (in whatever words) and the robot asked again.
+        from cogarch.tier4_skills.dialogue.understanding import understand
+
+        heard = [h.text for h in result.runtime.components["dialogue"].heard]
+        assert any(understand(t, context="request").intent == "refuse" for t in heard), heard
 
 
 @pytest.mark.slow

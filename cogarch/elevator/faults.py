@@ -94,7 +94,7 @@ class ElevatorFaults(Component):
         transcript = world.conversation.transcript
         new = transcript[self._heard:]
         self._heard = len(transcript)
-        if any(u.speaker == self.blocker and "go ahead" in u.text.lower() for u in new):
+        if any(u.speaker == self.blocker and u.text in _make_way_replies() for u in new):
             person = world.people_by_id[self.blocker]
             cx, cy = world.elevator.door.centre
             # Beside the door, still by the buttons: first straight out of the doorway onto
@@ -122,3 +122,10 @@ class ElevatorFaults(Component):
             cab.requests = [f for f in cab.requests if f != cab.floor]
             self._doors_done = True
             self.log.append((world.time, "the doors stay closed"))
+
+
+def _make_way_replies() -> set[str]:
+    """Every way a simulated person agrees to make way (fixed and varied replies)."""
+    from cogarch.sim.dialogue_behaviour import DEFAULT_REPLIES, load_reply_corpus
+
+    return {DEFAULT_REPLIES["make_way"], *load_reply_corpus().get("make_way", ())}
