@@ -20,6 +20,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--split", action="store_true",
                         help="run the people detector in a second process (zenoh, loopback), "
                              "in lockstep: same score as in one process")
+    # The helpful world stays the default until the less helpful one meets its success target
+    # (examples/elevator_challenge/README.md gives both worlds' measured rates).
+    parser.add_argument("--world", choices=("helpful", "less_helpful"), default="helpful",
+                        help="helpful (default): fixed answers, always right, perfect moods; "
+                             "less_helpful: varied and sometimes wrong answers, misread moods, "
+                             "riders anywhere (see the challenge's README for both rates)")
     from cogarch.ros.options import add_ros_arguments
 
     add_ros_arguments(parser)
@@ -34,4 +40,4 @@ def _run(args: argparse.Namespace) -> int:
     if args.out:
         check_output_folder(args.out)  # before the run, not after it
     return main_run(args.challenge, args.seed, args.out, tuple(args.fault), quiet=args.quiet,
-                    split=args.split, ros=ros_options(args))
+                    split=args.split, world=args.world, ros=ros_options(args))
