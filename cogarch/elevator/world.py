@@ -30,13 +30,13 @@ FAULTS: dict[str, str] = {
 CONFIG_KEYS = ("mission", "problem", "world", "navigation", "shop_list", "time_limit", "robot", "elevator", "passengers",
                "variation", "faults", "door_blocker", "less_helpful")
 
-#: The worlds a run can be in: ``less_helpful`` (the default) and ``helpful``.
+#: The worlds a run can be in: ``helpful`` (the default, for now) and ``less_helpful``.
 WORLDS = ("less_helpful", "helpful")
 
 
 @dataclass(frozen=True)
 class LessHelpful:
-    """What the default world does that the helpful one does not (config ``less_helpful``).
+    """What the less helpful world does that the helpful one does not (config ``less_helpful``).
 
     Attributes:
         varied_replies: people answer in varied wording from the simulator's corpus
@@ -97,7 +97,7 @@ class ChallengeConfig:
         faults: fault variants injected in every run of this config.
         door_blocker: the person who stands in the doorway in the ``door_blocked`` variant.
         scenario: the arena, loaded.
-        less_helpful: what the default world adds to the helpful one.
+        less_helpful: what the less helpful world adds to the helpful one.
     """
 
     directory: Path
