@@ -4,4 +4,7 @@ import sys
 
 from cogarch.cli import main
 
-sys.exit(main())
+# Guarded so that importing the module (the API reference generator walks every module) does
+# not run the command.
+if __name__ == "__main__":
+    sys.exit(main())
