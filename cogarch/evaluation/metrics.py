@@ -276,6 +276,16 @@ def _velocities(t: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.column_stack([np.gradient(x, t), np.gradient(y, t)])
 
 
+def _person_velocities_at(person: PersonTrack, times: np.ndarray) -> np.ndarray:
+    """(N, 2) the person's velocity (finite differences) interpolated to ``times``; zero for
+    someone given by a single sample (standing)."""
+    if len(person.t) < 2:
+        return np.zeros((len(times), 2))
+    pv = _velocities(person.t, person.x, person.y)
+    return np.column_stack([np.interp(times, person.t, pv[:, 0]),
+                            np.interp(times, person.t, pv[:, 1])])
+
+
 def time_to_collision(robot: Trajectory, person: PersonTrack, robot_radius: float) -> np.ndarray:
     """Constant-velocity time until the two discs touch, at each robot sample (s; inf if never).
 
@@ -283,12 +293,7 @@ def time_to_collision(robot: Trajectory, person: PersonTrack, robot_radius: floa
     velocity relative to the robot; 0 when already touching.
     """
     pp = person.positions_at(robot.t)
-    if len(person.t) > 1:
-        pv = _velocities(person.t, person.x, person.y)
-        pv = np.column_stack([np.interp(robot.t, person.t, pv[:, 0]),
-                              np.interp(robot.t, person.t, pv[:, 1])])
-    else:
-        pv = np.zeros_like(pp)
+    pv = _person_velocities_at(person, robot.t)
     p = pp - robot.xy
     v = pv - _velocities(robot.t, robot.x, robot.y)
     r = robot_radius + person.radius
@@ -370,12 +375,7 @@ def social_force_on_agents(robot: Trajectory, people: Sequence[PersonTrack],
     total = 0.0
     for person in people:
         pp = person.positions_at(robot.t)
-        if len(person.t) > 1:
-            pv = _velocities(person.t, person.x, person.y)
-            pv = np.column_stack([np.interp(robot.t, person.t, pv[:, 0]),
-                                  np.interp(robot.t, person.t, pv[:, 1])])
-        else:
-            pv = np.zeros_like(pp)
+        pv = _person_velocities_at(person, robot.t)
         diff = robot.xy - pp                      # from the person to the robot
         dist = np.maximum(np.hypot(diff[:, 0], diff[:, 1]), 1e-9)
         e = diff / dist[:, None]

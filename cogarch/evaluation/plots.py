@@ -60,21 +60,11 @@ def draw_scene(ax: Any, world_map: MapImage, people: Sequence[PersonMark],
                waypoint_names: Sequence[str] | None = None) -> None:
     """Map, people with their mood-coloured personal zones, and waypoints (numbered, or
     labelled with ``waypoint_names``)."""
-    from matplotlib.patches import Circle
-
     xmin, ymin, xmax, ymax = world_map.bounds
     ax.imshow(world_map.occupied, origin="lower", extent=(xmin, xmax, ymin, ymax),
               cmap="Greys", vmin=0, vmax=1.4, interpolation="nearest")
     for person in people:
-        colour = MOOD_COLOURS.get(person.mood, "#7f7f7f")
-        radius = PERSONAL_ZONE_RADIUS.get(person.mood, 0.9)
-        if person.path is not None and len(person.path) > 1:
-            ax.plot(person.path[:, 0], person.path[:, 1], color=colour, lw=0.8, alpha=0.6)
-        ax.add_patch(Circle((person.x, person.y), radius, facecolor=colour, alpha=0.18,
-                            edgecolor=colour, lw=1.0))
-        ax.add_patch(Circle((person.x, person.y), 0.22, color=colour))
-        ax.annotate(f"{person.id}\n{person.mood}", (person.x, person.y), fontsize=7,
-                    ha="center", va="bottom", xytext=(0, 9), textcoords="offset points")
+        _draw_person(ax, person, None, trail_alpha=0.6)
     for k, (wx, wy) in enumerate(waypoints, start=1):
         ax.plot(wx, wy, marker="*", color="#ff7f0e", ms=12, mec="k", mew=0.5)
         label = waypoint_names[k - 1] if waypoint_names is not None else str(k)
@@ -255,13 +245,16 @@ def draw_world_run(world: Any, out: str | Path, title: str) -> Path:
     return out
 
 
-def _draw_person(ax: Any, person: PersonMark, nearest: dict[str, Any] | None) -> None:
+def _draw_person(ax: Any, person: PersonMark, nearest: dict[str, Any] | None,
+                 trail_alpha: float = 0.3) -> None:
+    """One person: their trail, mood-coloured personal zone, body and label (with the
+    nearest approach when ``nearest`` is given)."""
     from matplotlib.patches import Circle
 
     colour = MOOD_COLOURS.get(person.mood, "#7f7f7f")
     radius = PERSONAL_ZONE_RADIUS.get(person.mood, 0.9)
     if person.path is not None and len(person.path) > 1:
-        ax.plot(person.path[:, 0], person.path[:, 1], color=colour, lw=0.8, alpha=0.3)
+        ax.plot(person.path[:, 0], person.path[:, 1], color=colour, lw=0.8, alpha=trail_alpha)
     ax.add_patch(Circle((person.x, person.y), radius, facecolor=colour, alpha=0.18,
                         edgecolor=colour, lw=1.0))
     ax.add_patch(Circle((person.x, person.y), 0.22, color=colour))
