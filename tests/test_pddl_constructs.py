@@ -160,14 +160,16 @@ def _children(pid: int) -> list[int]:
 
 
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to find the engine process")
-@pytest.mark.parametrize("command, sig, code", [
-    (["plan", "--engine", "kairos"], signal.SIGTERM, 143),
-    pytest.param(["plan", "--engine", "kairos"], signal.SIGINT, 130, marks=pytest.mark.slow),
-    pytest.param(["execute", "--simulate"], signal.SIGTERM, 143,  # fast-downward's processes
+@pytest.mark.parametrize("command, sig, code, engine_spawns", [
+    (["plan", "--engine", "kairos"], signal.SIGTERM, 143, False),
+    pytest.param(["plan", "--engine", "kairos"], signal.SIGINT, 130, False,
                  marks=pytest.mark.slow),
+    # fast-downward's driver runs in a session of its own (unified-planning starts it so)
+    # and starts the translator: both must go with the planning process.
+    pytest.param(["execute", "--simulate"], signal.SIGTERM, 143, True, marks=pytest.mark.slow),
 ])
-def test_an_interrupted_plan_exits_with_one_line_and_no_engine_left(command: list[str],
-                                                                    sig: int, code: int) -> None:
+def test_an_interrupted_plan_exits_with_one_line_and_no_engine_left(
+        command: list[str], sig: int, code: int, engine_spawns: bool) -> None:
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
     process = subprocess.Popen(
         [sys.executable, "-m", "cogarch.cli", *command,
@@ -180,7 +182,13 @@ def test_an_interrupted_plan_exits_with_one_line_and_no_engine_left(command: lis
         engines = _children(process.pid)
     assert engines, "the engine process never started"
     time.sleep(0.5)
-    engines += [g for pid in engines for g in _children(pid)]  # what the engine started
+    started = [g for pid in engines for g in _children(pid)]  # what the engine started
+    while engine_spawns and not any(_children(pid) for pid in started) \
+            and time.monotonic() < deadline:
+        time.sleep(0.1)  # wait for the engine's own children (the translator)
+        started = [g for pid in engines for g in _children(pid)]
+    engines += started + [g for pid in started for g in _children(pid)]
+    assert not engine_spawns or len(engines) >= 3, "the engine never started its processes"
     process.send_signal(sig)
     _, err = process.communicate(timeout=30)
     assert process.returncode == code, err

@@ -332,15 +332,65 @@ class PlanningJob:
     def _close(self) -> None:
         if self._process is not None:
             if self._process.is_alive():
-                # The child leads its own process group: killing the group also ends the
-                # processes an engine starts (fast-downward's translator and search).
-                try:
-                    os.killpg(self._process.pid, signal.SIGKILL)
-                except (ProcessLookupError, PermissionError):
+                _kill_tree(self._process.pid)
+                if self._process.is_alive():
                     self._process.kill()
             self._process.join(timeout=2)
             self._connection.close()
             self._process = None
+
+
+def _kill_tree(pid: int) -> None:
+    """Kill the planning child and every process it started.
+
+    The child leads its own process group, but unified-planning starts each engine with
+    ``start_new_session=True`` (fast-downward's driver, which starts the translator and the
+    search), so killing the child's group alone would leave the engine running as an
+    orphan. The child is stopped first so that it cannot start another engine while its
+    descendants are listed; each descendant's whole group is then killed, which also ends
+    what the engine started."""
+    try:
+        os.killpg(pid, signal.SIGSTOP)
+    except (ProcessLookupError, PermissionError):
+        pass
+    groups = {pid}
+    for descendant in _descendants(pid):
+        try:
+            groups.add(os.getpgid(descendant))
+        except (ProcessLookupError, PermissionError):
+            continue
+    groups.discard(os.getpgrp())  # never our own group, whatever an engine did
+    for group in sorted(groups, key=lambda g: g != pid):
+        try:
+            os.killpg(group, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+
+
+def _descendants(pid: int) -> list[int]:
+    """Every process below ``pid`` (children, their children...), read from /proc; empty
+    where there is no /proc (the process-group kill is then all there is)."""
+    parents: dict[int, list[int]] = {}
+    try:
+        entries = [e for e in os.listdir("/proc") if e.isdigit()]
+    except OSError:
+        return []
+    for entry in entries:
+        try:
+            with open(f"/proc/{entry}/stat", encoding="ascii", errors="replace") as stat:
+                # The name field may hold spaces and parentheses: the fields after the
+                # last ")" are the fixed ones (state, then the parent's pid).
+                parent = int(stat.read().rsplit(")", 1)[1].split()[1])
+        except (OSError, IndexError, ValueError):
+            continue
+        parents.setdefault(parent, []).append(int(entry))
+    found: list[int] = []
+    todo = [pid]
+    while todo:
+        for child in parents.get(todo.pop(), []):
+            found.append(child)
+            todo.append(child)
+    return found
 
 
 def _child(connection: Any, problem: Any, engine: str, options: dict[str, Any],
