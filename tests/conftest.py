@@ -49,6 +49,25 @@ def shared_data() -> Path:
 
 
 @pytest.fixture
+def kb(test_data: Path):
+    """A knowledge base of the delivery domain (two fragments) and its problem, tests/data/pddl."""
+    from cogarch.tier2_planner.fragments import load_domain
+    from cogarch.tier2_planner.knowledge_base import KnowledgeBase
+
+    pddl = test_data / "pddl"
+    kb = KnowledgeBase(load_domain([pddl / "delivery_navigation.pddl",
+                                    pddl / "delivery_parcels.pddl"]))
+    kb.load_problem(pddl / "delivery_problem.pddl")
+    return kb
+
+
+@pytest.fixture(scope="session")
+def one_room(test_data: Path) -> str:
+    """The text of tests/data/scenarios/one_room.yaml: a room with waypoints entrance, desk."""
+    return (test_data / "scenarios" / "one_room.yaml").read_text()
+
+
+@pytest.fixture
 def corpus(request: pytest.FixtureRequest, test_data: Path) -> Callable[[str], Path]:
     """``corpus("project")`` is tests/data, ``corpus("shared")`` the reference corpus (or a
     skip): for tests parametrized over both."""

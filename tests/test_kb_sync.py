@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import pytest
 
@@ -13,15 +12,6 @@ from cogarch.knowledge_graph.transforms import Transform
 from cogarch.tier2_planner.fragments import load_domain
 from cogarch.tier2_planner.knowledge_base import KnowledgeBase
 
-DATA = Path(__file__).parent / "data" / "pddl"
-
-
-@pytest.fixture()
-def kb() -> KnowledgeBase:
-    kb = KnowledgeBase(load_domain([DATA / "delivery_navigation.pddl",
-                                    DATA / "delivery_parcels.pddl"]))
-    kb.load_problem(DATA / "delivery_problem.pddl")
-    return kb
 
 
 def test_existing_knowledge_is_copied_at_start(kb):

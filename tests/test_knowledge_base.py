@@ -2,23 +2,12 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import pytest
 
 from cogarch.errors import ConfigError
-from cogarch.tier2_planner.fragments import load_domain
 from cogarch.tier2_planner.knowledge_base import KnowledgeBase, KnowledgeError
 
-DATA = Path(__file__).parent / "data" / "pddl"
-
-
-@pytest.fixture()
-def kb() -> KnowledgeBase:
-    kb = KnowledgeBase(load_domain([DATA / "delivery_navigation.pddl",
-                                    DATA / "delivery_parcels.pddl"]))
-    kb.load_problem(DATA / "delivery_problem.pddl")
-    return kb
 
 
 def test_problem_loads_instances_facts_functions_and_goals(kb):

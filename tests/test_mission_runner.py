@@ -13,14 +13,6 @@ from cogarch.sim.scenario import parse_scenario
 from cogarch.tier2_planner.fragments import builtin_domain_path, load_domain
 from cogarch.tier2_planner.knowledge_base import KnowledgeBase
 
-ROOM = """
-map: {rooms: [[0, 0, 6, 3]]}
-robot: {start: [1.0, 1.5, 0.0]}
-waypoints:
-  entrance: [1.0, 1.5, 0.0]
-  desk: [4.5, 1.5, 0.0]
-"""
-
 MISSION = """
 mission: to_desk
 domain: [topological_navigation]
@@ -35,36 +27,36 @@ states:
 """
 
 
-def write(tmp_path: Path, target: str = "desk", scene: str = ROOM) -> tuple[Path, Path]:
+def write(tmp_path: Path, scene: str, target: str = "desk") -> tuple[Path, Path]:
     mission, scenario = tmp_path / "mission.yaml", tmp_path / "room.yaml"
     mission.write_text(MISSION.format(target=target))
     scenario.write_text(scene)
     return mission, scenario
 
 
-def test_the_scenario_becomes_instances_and_facts():
+def test_the_scenario_becomes_instances_and_facts(one_room):
     kb = KnowledgeBase(load_domain([builtin_domain_path("topological_navigation")]))
-    scenario_knowledge(kb, parse_scenario(ROOM))
+    scenario_knowledge(kb, parse_scenario(one_room))
     assert kb.instance_type("tiago") == "robot" and kb.instance_type("desk") == "waypoint"
     assert kb.holds("(robot_at tiago entrance)")
     assert kb.holds("(and (connected entrance desk) (connected desk entrance))")
 
 
-def test_a_waypoint_named_like_a_domain_type_is_an_error():
+def test_a_waypoint_named_like_a_domain_type_is_an_error(one_room):
     kb = KnowledgeBase(load_domain([builtin_domain_path("topological_navigation")]))
-    clash = parse_scenario(ROOM.replace("entrance:", "door:"))
+    clash = parse_scenario(one_room.replace("entrance:", "door:"))
     with pytest.raises(ConfigError, match="waypoint name 'door' is also a type"):
         scenario_knowledge(kb, clash)
 
 
-def test_a_robot_off_every_waypoint_is_an_error():
-    off = ROOM.replace("start: [1.0, 1.5, 0.0]", "start: [3.0, 1.5, 0.0]")
+def test_a_robot_off_every_waypoint_is_an_error(one_room):
+    off = one_room.replace("start: [1.0, 1.5, 0.0]", "start: [3.0, 1.5, 0.0]")
     with pytest.raises(ConfigError, match=r"on no waypoint \(nearest: '(entrance|desk)'"):
         start_waypoint(parse_scenario(off))
 
 
-def test_mission_runs_to_success_and_writes_its_files(tmp_path):
-    mission, scenario = write(tmp_path)
+def test_mission_runs_to_success_and_writes_its_files(tmp_path, one_room):
+    mission, scenario = write(tmp_path, one_room)
     run = run_mission_on_scenario(mission, scenario, seed=1, out=tmp_path / "out",
                                   figures=False)
     assert run.success and run.outcome == "succeeded", run.reason
@@ -72,8 +64,8 @@ def test_mission_runs_to_success_and_writes_its_files(tmp_path):
     assert "mission_finished" in Path(run.files["events"]).read_text()
 
 
-def test_cli_exit_codes(tmp_path, capsys):
-    mission, scenario = write(tmp_path, target="nowhere")
+def test_cli_exit_codes(tmp_path, capsys, one_room):
+    mission, scenario = write(tmp_path, one_room, target="nowhere")
     assert main(["mission", str(mission), "--scenario", str(scenario)]) == 2
     assert "unknown object 'nowhere'" in capsys.readouterr().err
     nodomain = tmp_path / "bare.yaml"
@@ -82,8 +74,8 @@ def test_cli_exit_codes(tmp_path, capsys):
     assert "names no domain but state 'bare/go' sets goals" in capsys.readouterr().err
 
 
-def test_a_mission_without_goals_needs_no_domain(tmp_path, capsys):
-    _, scenario = write(tmp_path)
+def test_a_mission_without_goals_needs_no_domain(tmp_path, capsys, one_room):
+    _, scenario = write(tmp_path, one_room)
     bare = tmp_path / "bare.yaml"
     bare.write_text("mission: bare\nstates:\n  wait:\n    transitions: [{after: 1s, to: done}]\n"
                     "  done: {final: succeeded}\n")
@@ -91,8 +83,8 @@ def test_a_mission_without_goals_needs_no_domain(tmp_path, capsys):
     assert "outcome: succeeded" in capsys.readouterr().out
 
 
-def test_a_problem_file_gives_its_own_links(tmp_path):
-    scene = ROOM.replace("  desk: [4.5, 1.5, 0.0]", "  mid: [3.0, 1.5, 0.0]\n  desk: [4.5, 1.5, 0.0]")
+def test_a_problem_file_gives_its_own_links(tmp_path, one_room):
+    scene = one_room.replace("  desk: [4.5, 1.5, 0.0]", "  mid: [3.0, 1.5, 0.0]\n  desk: [4.5, 1.5, 0.0]")
     mission, scenario = write(tmp_path, scene=scene)
     problem = tmp_path / "links.pddl"
     problem.write_text("(define (problem links) (:domain topological_navigation)\n"

@@ -17,14 +17,6 @@ from cogarch.ros.session import RosOptions  # noqa: E402
 REPO = Path(__file__).resolve().parents[1]
 EXP2 = REPO / "examples" / "paper_experiments" / "exp2_three_moods.yaml"
 
-ROOM = """
-map: {rooms: [[0, 0, 6, 3]]}
-robot: {start: [1.0, 1.5, 0.0]}
-waypoints:
-  entrance: [1.0, 1.5, 0.0]
-  desk: [4.5, 1.5, 0.0]
-"""
-
 MISSION = """
 mission: to_desk
 domain: [topological_navigation]
@@ -179,10 +171,10 @@ def test_latched_topics_carry_transient_local_qos(exp2_bag):
         assert decoded.header.frame_id == "base_link" and len(decoded.ranges) > 100
 
 
-def test_a_mission_records_its_state_plan_and_dispatches(tmp_path):
+def test_a_mission_records_its_state_plan_and_dispatches(tmp_path, one_room):
     mission, scenario = tmp_path / "mission.yaml", tmp_path / "room.yaml"
     mission.write_text(MISSION)
-    scenario.write_text(ROOM)
+    scenario.write_text(one_room)
     bag_path = tmp_path / "mission.mcap"
     assert main(["mission", str(mission), "--scenario", str(scenario), "--quiet",
                  "--record", str(bag_path)]) == 0
