@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-
 import pytest
 
 from cogarch.errors import ConfigError
@@ -11,7 +10,6 @@ from cogarch.knowledge_graph.kb_sync import KnowledgeGraphSync
 from cogarch.knowledge_graph.transforms import Transform
 from cogarch.tier2_planner.fragments import load_domain
 from cogarch.tier2_planner.knowledge_base import KnowledgeBase
-
 
 
 def test_existing_knowledge_is_copied_at_start(kb):

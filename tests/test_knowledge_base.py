@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-
 import pytest
 
 from cogarch.errors import ConfigError
 from cogarch.tier2_planner.knowledge_base import KnowledgeBase, KnowledgeError
-
 
 
 def test_problem_loads_instances_facts_functions_and_goals(kb):
