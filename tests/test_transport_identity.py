@@ -334,3 +334,91 @@ def test_the_robot_obeys_only_its_controllers_and_commands_within_bounds() -> No
     RemoteRobot(InProcessBus("main", network), "robot").send_velocity(0.3, 0.0)
     runtime.run(duration=1.0)
     assert world.robot.pose[0] > 1.05
+
+
+# ----------------------------------------------------------------- batches (one message a tick)
+class Deltas:
+    """Every delta payload on the wire, decoded."""
+
+    def __init__(self, bus: InProcessBus) -> None:
+        self.messages: list[dict] = []
+        self._handle = bus.subscribe(DELTA, lambda key, payload: self.messages.append(
+            json.loads(payload)))
+
+
+def test_a_batch_is_one_message_and_the_replica_applies_every_change_in_order(
+        network: InProcessNetwork) -> None:
+    wire = Deltas(InProcessBus("watcher", network))
+    graph, mirror, publisher, replica = owner_and_replica(network)
+    seen: list[int] = []
+    mirror.subscribe(lambda event: seen.append(event.attrs["i"]) if event.node == "robot"
+                     and event.kind == "update" and "i" in event.attrs else None)
+    before = len(wire.messages)
+    with publisher.batch():
+        for i in range(300):
+            graph.update_node("robot", i=i)
+        with publisher.batch():          # nested: still the one batch
+            graph.add_node("person_1", "person", mood="negative")
+        assert len(wire.messages) == before  # nothing sent before the tick ends
+    (message,) = wire.messages[before:]
+    assert message["s"] == publisher.seq - 300 and len(message["b"]) == 301
+    assert replica.wait_for(publisher.seq, timeout=1.0)
+    assert seen == list(range(300))          # every change applied, one by one, in order
+    assert mirror.node("person_1")["mood"] == "negative"
+    assert replica.feed.gaps == 0 and replica.feed.snapshots == 1
+
+
+def test_a_lost_batch_is_a_gap_and_one_resync(network: InProcessNetwork) -> None:
+    graph, mirror, publisher, replica = owner_and_replica(network)
+    publish = publisher.feed.bus.publish
+    publisher.feed.bus.publish = lambda key, payload: None  # this batch is lost on the way
+    with publisher.batch():
+        for i in range(50):
+            graph.update_node("robot", i=i)
+    publisher.feed.bus.publish = publish
+    publisher.feed.announce()                # the announcement reveals it
+    assert replica.wait_for(publisher.seq, timeout=1.0)
+    assert mirror.node("robot")["i"] == 49
+    assert replica.feed.gaps == 1 and replica.feed.snapshots == 2
+
+
+def test_an_announcement_during_an_open_batch_is_not_a_loss(network: InProcessNetwork) -> None:
+    graph, mirror, publisher, replica = owner_and_replica(network)
+    with publisher.batch():
+        graph.update_node("robot", battery=0.5)
+        publisher.feed.announce()            # the batch is not sent yet, not lost
+        replica.poll()
+    assert replica.wait_for(publisher.seq, timeout=1.0)
+    assert replica.feed.gaps == 0 and replica.feed.snapshots == 1
+
+
+def test_a_forged_batch_over_real_numbers_is_a_collision_and_heals(
+        network: InProcessNetwork) -> None:
+    attacker = InProcessBus("attacker", network)
+    wire = Wire(attacker)
+    graph, mirror, publisher, replica = owner_and_replica(network)
+    with publisher.batch():
+        for i in range(5):
+            graph.update_node("robot", i=i)
+    assert replica.wait_for(publisher.seq, timeout=1.0)
+    header = {k: v for k, v in wire.last.items() if k not in ("c", "b")}
+    forged = dict(header, s=publisher.seq - 2, b=[{"k": "node", "id": "robot",
+                                                    "a": {"type": "robot", "i": -1}}] * 3)
+    attacker.publish(DELTA, json.dumps(forged).encode())
+    assert replica.wait_for(publisher.seq, timeout=1.0)
+    assert replica.feed.collisions == 1 and mirror.node("robot")["i"] == 4
+
+
+def test_a_batch_with_one_bad_change_is_dropped_whole(network: InProcessNetwork) -> None:
+    attacker = InProcessBus("attacker", network)
+    wire = Wire(attacker)
+    graph, mirror, publisher, replica = owner_and_replica(network)
+    good = {"k": "node", "id": "robot", "a": {"type": "robot", "battery": 0.1}}
+    header = {k: v for k, v in wire.last.items() if k not in ("c", "b")}
+    for bad in ([good, {"k": "node", "id": "x" * 1000, "a": {"type": "t"}}], [], good,
+                [good] * 10_001):
+        attacker.publish(DELTA, json.dumps(dict(header, s=header["s"] + 1, b=bad)).encode())
+    replica.poll()
+    assert mirror.node("robot")["battery"] == 0.9
+    assert replica.feed.dropped["invalid change"] == 1
+    assert replica.feed.dropped["malformed delta"] == 3

@@ -30,10 +30,16 @@ it is queued; a bad one is dropped and counted in :attr:`FeedFollower.dropped`, 
 What waits to be applied is bounded (``max_pending``); overflow discards it and triggers one
 resynchronisation instead of growing. Keys, for topic ``T``::
 
-    cogarch/feed/T/delta        publications  {"w": run, "s": seq, "c": change}
+    cogarch/feed/T/delta        publications  {"w": run, "s": seq, "c": change}, or a batch
+                                              {"w": run, "s": first seq, "b": [change, ...]}
     cogarch/feed/T/seq          publications  {"w": run, "s": seq}, every ``announce_every`` s
     cogarch/feed/T/snapshot     queryable     {"w": run, "p": process, "s": seq, "state": state}
     cogarch/feed/T/owner/R/P    liveliness token of writer run R of process P
+
+Changes made inside :meth:`ChangeFeed.batch` (a runtime tick's worth) travel as one batch
+message: one put, one decode, one header check and one lock for all of them, which is what
+lets a follower keep up with tens of thousands of changes a second. Outside a batch each
+change is sent at once (the lowest latency).
 
 Deltas are sent best-effort (a frozen follower must not stall the owner): the periodic
 ``seq`` announcement reveals a lost *last* delta, which no later delta would.
@@ -49,7 +55,8 @@ import re
 import threading
 import time
 from collections import Counter, deque
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
 from cogarch.transport.bus import Bus, Request, TransportError, check_key, new_run_id
@@ -59,6 +66,13 @@ FEED_PREFIX = "cogarch/feed"
 
 #: Largest sequence number accepted (JSON-safe integer).
 MAX_SEQ = 2 ** 53
+
+#: Most changes one batch message may carry (a follower refuses longer ones).
+MAX_BATCH = 10_000
+
+#: A batch is sent when its changes reach this many bytes: below zenoh's 64 KiB batch, so a
+#: batch is never split into fragments (of which losing one loses the whole message).
+BATCH_BYTES = 48_000
 
 _RUN_ID = re.compile(r"^[0-9a-f]{16}$")
 
@@ -97,7 +111,9 @@ class ChangeFeed:
     """The writer's side: numbers and publishes changes, answers snapshot queries.
 
     Hold :attr:`lock` while changing the state the snapshot describes *and* sending the
-    change, so that a snapshot and its sequence number always agree.
+    change, so that a snapshot and its sequence number always agree. Changes sent inside
+    :meth:`batch` leave as one message when it ends (or when they reach
+    :data:`BATCH_BYTES`).
 
     Args:
         bus: where to publish.
@@ -122,6 +138,9 @@ class ChangeFeed:
         self.lock = threading.RLock()
         self._snapshot = snapshot
         self._head = f'{{"w":"{self.run}","s":'
+        self._sent = 0            # the last sequence number published (announced)
+        self._batch: list[str] | None = None  # changes waiting for the end of a batch
+        self._batch_bytes = 0
         self._process_json = json.dumps(bus.process_id)
         self._handles = [bus.serve(snapshot_key, self._answer),
                          bus.declare_token(f"{owner_key}/{self.run}/{bus.process_id}")]
@@ -131,12 +150,51 @@ class ChangeFeed:
                              name=f"feed-{topic}-announce", daemon=True).start()
 
     def send(self, change_json: str) -> int:
-        """Publish one change (JSON text); returns its sequence number."""
+        """Publish one change (JSON text), or add it to the open batch; returns its number."""
         with self.lock:
             self.seq += 1
-            self.bus.publish(self._delta_key,
-                             f'{self._head}{self.seq},"c":{change_json}}}'.encode())
+            batch = self._batch
+            if batch is None:
+                self.bus.publish(self._delta_key,
+                                 f'{self._head}{self.seq},"c":{change_json}}}'.encode())
+                self._sent = self.seq
+            else:
+                batch.append(change_json)
+                self._batch_bytes += len(change_json)
+                if self._batch_bytes >= BATCH_BYTES or len(batch) >= MAX_BATCH:
+                    self._flush_locked()
             return self.seq
+
+    @contextmanager
+    def batch(self) -> Iterator[None]:
+        """Send the changes made inside as one message when the outermost ``with`` ends.
+
+        For a tick that writes many changes. A change another thread sends meanwhile joins
+        the batch (numbered in order, only sent later). Snapshots answered meanwhile already
+        hold the batched changes; followers then drop them as duplicates.
+        """
+        with self.lock:
+            outermost = self._batch is None
+            if outermost:
+                self._batch, self._batch_bytes = [], 0
+        try:
+            yield
+        finally:
+            if outermost:
+                with self.lock:
+                    self._flush_locked()
+                    self._batch = None
+
+    def _flush_locked(self) -> None:
+        batch = self._batch
+        if not batch:
+            return
+        first = self.seq - len(batch) + 1
+        self.bus.publish(self._delta_key,
+                         f'{self._head}{first},"b":[{",".join(batch)}]}}'.encode())
+        self._sent = self.seq
+        batch.clear()
+        self._batch_bytes = 0
 
     def _answer(self, request: Request) -> None:
         try:
@@ -151,9 +209,9 @@ class ChangeFeed:
             request.finish()
 
     def announce(self) -> None:
-        """Publish the last sequence number, so followers notice a lost last delta."""
-        with self.lock:
-            self.bus.publish(self._seq_key, f'{self._head}{self.seq}}}'.encode())
+        """Publish the last sequence number sent, so followers notice a lost last delta."""
+        with self.lock:  # not ``seq``: changes of an open batch are not lost, only not sent
+            self.bus.publish(self._seq_key, f'{self._head}{self._sent}}}'.encode())
 
     def _announce_loop(self, period: float) -> None:
         while not self._stop.wait(period):
@@ -355,24 +413,36 @@ class FeedFollower:
             if run != self.writer:
                 self.dropped["announcement from a writer not followed"] += 1
                 return
-            lost = self._state == _SYNCED and seq > self.seq
-            if lost:  # deltas up to ``seq`` were sent before this and never came
-                self.gaps += 1
-                self._state = _WAITING
-                self._held.clear()
+            # Deltas up to ``seq`` were sent before this announcement and never came.
+            lost = self._state == _SYNCED and seq > self.seq and self._resync_locked("gaps")
         if lost:
             self._request_snapshot()
 
+    def _changes(self, message: dict[str, Any], run: str, first: int) -> list[Any] | None:
+        """The changes of a delta (one, or a batch), each checked; None when refused."""
+        if "c" in message:
+            changes = [message["c"]]
+        else:
+            changes = message.get("b")
+            if not isinstance(changes, list) or not 0 < len(changes) <= MAX_BATCH \
+                    or first + len(changes) - 1 > MAX_SEQ:
+                self._drop("malformed delta", f"no 'c', nor a 'b' of 1 to {MAX_BATCH} changes")
+                return None
+        for offset, change in enumerate(changes):
+            reason = "a change must be an object" if not isinstance(change, dict) else (
+                self._check_change(change) if self._check_change is not None else None)
+            if reason is not None:
+                self._drop("invalid change", f"seq {first + offset} of run {run}: {reason}")
+                return None
+        return changes
+
     def _on_delta(self, payload: bytes) -> None:
-        decoded = self._decode(payload, "delta", "c")
+        decoded = self._decode(payload, "delta", None)
         if decoded is None:
             return
-        run, seq, message = decoded
-        change = message["c"]
-        reason = "a change must be an object" if not isinstance(change, dict) else (
-            self._check_change(change) if self._check_change is not None else None)
-        if reason is not None:
-            self._drop("invalid change", f"seq {seq} of run {run}: {reason}")
+        run, first, message = decoded
+        changes = self._changes(message, run, first)
+        if changes is None:
             return
         digest = hash(payload)
         need_snapshot = False
@@ -380,45 +450,67 @@ class FeedFollower:
         with self._lock:
             if run != self.writer:
                 if self.writer is None:  # its token is still on the way: hold, bounded
-                    need_snapshot = self._hold_locked(run, seq, change, digest)
+                    for offset, change in enumerate(changes):
+                        need_snapshot = self._hold_locked(run, first + offset, change, digest)
+                        if need_snapshot:
+                            break
                 else:
                     self.dropped["delta from a writer not followed"] += 1
                 return
             if self._state == _SYNCED:
-                if seq == self.seq + 1:
-                    self.seq = seq
-                    self._digests[seq % _DIGESTS] = (seq, digest)
-                    if len(self._inbox) >= self.max_pending:
-                        self._overflow_locked()
-                        need_snapshot = True
-                    else:
-                        self._inbox.append(("change", change))
-                        self._ready.notify_all()
-                elif seq <= self.seq:
-                    known_seq, known = self._digests[seq % _DIGESTS]
-                    if known_seq == seq and known != digest:
-                        collision = (f"two different deltas numbered {seq} from writer run "
-                                     f"{run} ('{self.writer_process}'): another peer is using "
-                                     f"its identity; resynchronising")
-                        self.collisions += 1
-                        self._state = _WAITING
-                        self._held.clear()
-                        need_snapshot = True
-                    else:
-                        self.duplicates += 1
-                else:
-                    self.gaps += 1
-                    self._state = _WAITING
-                    self._held = [(run, seq, change, digest)]
-                    need_snapshot = True
+                need_snapshot, collision = self._take_locked(run, first, changes, digest)
             else:
-                self._hold_locked(run, seq, change, digest)
+                for offset, change in enumerate(changes):
+                    if self._hold_locked(run, first + offset, change, digest):
+                        break
                 need_snapshot = not self._querying and (
                     time.monotonic() - self._last_query >= self.retry_interval)
         if collision is not None:
             self._error(collision)
         if need_snapshot:
             self._request_snapshot()
+
+    def _take_locked(self, run: str, first: int, changes: list[Any],
+                     digest: int) -> tuple[bool, str | None]:
+        """Queue the synced writer's changes numbered from ``first``: (resync?, collision)."""
+        inbox, digests = self._inbox, self._digests
+        for offset, change in enumerate(changes):
+            seq = first + offset
+            if seq == self.seq + 1:
+                self.seq = seq
+                digests[seq % _DIGESTS] = (seq, digest)
+                if len(inbox) >= self.max_pending:
+                    self._overflow_locked()
+                    return True, None
+                inbox.append(("change", change))
+            elif seq <= self.seq:
+                known_seq, known = digests[seq % _DIGESTS]
+                if known_seq == seq and known != digest:
+                    self._resync_locked("collisions")
+                    return True, (f"two different deltas numbered {seq} from writer run {run} "
+                                  f"('{self.writer_process}'): another peer is using its "
+                                  f"identity; resynchronising")
+                self.duplicates += 1
+            else:  # a gap: hold this and the rest for after the snapshot
+                self._resync_locked("gaps", [(run, first + k, c, digest)
+                                             for k, c in enumerate(changes) if k >= offset])
+                self._ready.notify_all()
+                return True, None
+        self._ready.notify_all()
+        return False, None
+
+    def _resync_locked(self, cause: str, held: list[tuple[str, int, Any, int]] | None = None
+                       ) -> bool:
+        """Count ``cause`` (``gaps``, ``collisions``, ``overflows``); wait for a fresh snapshot.
+
+        The one way back after a loss: what was held is discarded (or replaced by ``held``,
+        deltas already past the gap); the caller requests the snapshot once the lock is
+        released. Returns True, for ``need_snapshot = ... and self._resync_locked(...)``.
+        """
+        setattr(self, cause, getattr(self, cause) + 1)
+        self._state = _WAITING
+        self._held = held if held is not None else []
+        return True
 
     def _hold_locked(self, run: str, seq: int, change: Any, digest: int) -> bool:
         if len(self._held) >= self.max_pending:
@@ -428,10 +520,8 @@ class FeedFollower:
         return False
 
     def _overflow_locked(self) -> None:
-        self.overflows += 1
-        self._held.clear()
+        self._resync_locked("overflows")
         self._inbox = deque(item for item in self._inbox if item[0] == "snapshot")
-        self._state = _WAITING
         log.warning("feed '%s': more than %d changes pending; discarded, resynchronising",
                     self.topic, self.max_pending)
 

@@ -135,6 +135,14 @@ class GraphPublisher:
         """Number of the last change published."""
         return self.feed.seq
 
+    def batch(self) -> Any:
+        """``with publisher.batch():`` sends the graph changes made inside as one message.
+
+        Wrap a tick that writes many changes (a people tracker updating every person): one
+        put and one decode for all of them instead of one each (benchmarks/bench_transport.py).
+        """
+        return self.feed.batch()
+
     def close(self) -> None:
         self._unsubscribe()
         self.feed.close()
