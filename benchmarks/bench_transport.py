@@ -8,7 +8,10 @@ a plain subscriber is the reference, and everything is measured twice: plain TCP
 with access control (a throw-away CA). Rows:
 
 - latency at 1,000 updates/s (median, p99), graph and raw zenoh, TLS off and on;
-- no drops at a sustained 10,000 updates/s; throughput of a burst of 20,000 updates;
+- no drops at a sustained 10,000 updates/s; throughput of a burst of 20,000 updates, each
+  update its own message, beside raw zenoh puts of the same size sent as fast as they go;
+- the same two with the updates of a tick sent as one message (``GraphPublisher.batch``):
+  a burst of 20,000 in ticks of 100, and 10,000/s as 100 ticks/s of 100 updates;
 - a late joiner syncing a 50,000-node graph (from creating the replica to the graph in place);
 - JSON against msgpack for the deltas (size, encode + decode time), in this process.
 """
@@ -30,6 +33,9 @@ from cogarch.transport.graph_replication import GraphPublisher, GraphReplica
 NODE = "person_1"
 RAW_KEY = "bench/raw"
 BIG = 50_000
+TICK = 100  # updates per tick in the batched rows
+# Raw reference payloads: 8 bytes send time, 1 byte phase, padding to a real delta's size.
+RAW_LATENCY, RAW_BURST = 0, 1
 
 
 class _Recorder:
@@ -95,8 +101,16 @@ def replica_main(port: int, tls_dir: str | None) -> None:
 
     with ZenohBus("bench-replica", _settings(port, tls_dir, "replica", listen=False)) as bus:
         raw: list[int] = []
-        bus.zenoh_session.declare_subscriber(RAW_KEY, lambda sample: raw.append(
-            time.monotonic_ns() - int.from_bytes(sample.payload.to_bytes()[:8], "little")))
+        raw_burst: list[int] = []  # arrival times
+
+        def on_raw(sample: Any) -> None:
+            now, payload = time.monotonic_ns(), sample.payload.to_bytes()
+            if payload[8] == RAW_BURST:
+                raw_burst.append(now)
+            else:
+                raw.append(now - int.from_bytes(payload[:8], "little"))
+
+        bus.zenoh_session.declare_subscriber(RAW_KEY, on_raw)
         graph = KnowledgeGraph()
         recorder = _Recorder(graph)
         replica = GraphReplica(bus, graph, "bench")
@@ -111,7 +125,9 @@ def replica_main(port: int, tls_dir: str | None) -> None:
         print(json.dumps({"event": "done", "latencies_ns": recorder.latencies_ns,
                           "counts": recorder.counts, "last_ns": recorder.last_ns,
                           "cpu": recorder.cpu,
-                          "raw_ns": raw, "snapshots": replica.feed.snapshots,
+                          "raw_ns": raw, "raw_burst": [len(raw_burst), raw_burst[-1]
+                                                       if raw_burst else 0],
+                          "snapshots": replica.feed.snapshots,
                           "gaps": replica.feed.gaps, "overflows": replica.feed.overflows,
                           "dropped": sum(replica.feed.dropped.values()),
                           "errors": list(replica.errors)}), flush=True)
@@ -149,10 +165,34 @@ def _paced(graph: KnowledgeGraph, phase: str, rate: float, count: int) -> None:
         _change(graph, phase, i)
 
 
+def _batched(publisher: GraphPublisher, graph: KnowledgeGraph, phase: str, count: int,
+             ticks_per_s: float | None) -> None:
+    """``count`` updates in ticks of TICK, each tick one message; paced when ``ticks_per_s``."""
+    start = time.monotonic_ns()
+    for tick in range(count // TICK):
+        if ticks_per_s is not None:
+            due = start + int(tick * 1e9 / ticks_per_s)
+            left = due - time.monotonic_ns()
+            if left > 0:
+                time.sleep(left / 1e9)
+        with publisher.batch():
+            for i in range(tick * TICK, (tick + 1) * TICK):
+                _change(graph, phase, i)
+
+
+def _raw_burst(session: Any, count: int, size: int) -> float:
+    """Raw zenoh puts of ``size`` bytes as fast as they go; returns this process's CPU s."""
+    payload = b"\0" * 8 + bytes([RAW_BURST]) + b"x" * max(0, size - 9)
+    cpu = time.process_time()
+    for _ in range(count):
+        session.put(RAW_KEY, payload)
+    return time.process_time() - cpu
+
+
 def _raw_paced(session: Any, rate: float, count: int, size: int) -> None:
     period = 1e9 / rate
     start = time.monotonic_ns()
-    pad = b"x" * max(0, size - 8)
+    pad = bytes([RAW_LATENCY]) + b"x" * max(0, size - 9)
     for i in range(count):
         due = start + int(i * period)
         left = due - time.monotonic_ns()
@@ -196,6 +236,18 @@ def _one_setting(tls_dir: str | None, quick: bool) -> dict[str, Any]:
             _paced(graph, "sustained", 10_000.0, sustained_n)
             sustained_s = time.monotonic() - sustained_started
             time.sleep(0.2)
+            raw_started = time.monotonic_ns()
+            raw_cpu = _raw_burst(bus.zenoh_session, burst_n, size)
+            time.sleep(0.5)
+            batched_started = time.monotonic()
+            _batched(publisher, graph, "batched_sustained", sustained_n, 10_000.0 / TICK)
+            batched_sustained_s = time.monotonic() - batched_started
+            time.sleep(0.2)
+            batched_ns = time.monotonic_ns()
+            cpu_started = time.process_time()
+            _batched(publisher, graph, "batched", burst_n, None)
+            batched_owner_cpu = time.process_time() - cpu_started
+            time.sleep(0.5)
             started = time.monotonic_ns()
             cpu_started = time.process_time()
             for i in range(burst_n):
@@ -216,6 +268,9 @@ def _one_setting(tls_dir: str | None, quick: bool) -> dict[str, Any]:
     report.update(started_ns=started, published_ns=published, latency_n=latency_n,
                   sustained_n=sustained_n, burst_n=burst_n, size=size,
                   sustained_rate=sustained_n / sustained_s, owner_cpu=owner_cpu,
+                  raw_started_ns=raw_started, raw_cpu=raw_cpu, batched_ns=batched_ns,
+                  batched_owner_cpu=batched_owner_cpu,
+                  batched_sustained_rate=sustained_n / batched_sustained_s,
                   late=json.loads(late.stdout.strip().splitlines()[-1]))
     return report
 
@@ -300,6 +355,36 @@ def run(quick: bool = False) -> list[dict]:
                          f"{r['burst_n']} dropped under congestion (recovered by resync); CPU "
                          f"per update: owner {owner_us:.0f} us, replica {replica_us:.0f} us "
                          f"(= {1e6 / max(owner_us, replica_us):.0f}/s on one free core)"})
+        raw_count, raw_last = r["raw_burst"]
+        raw_rate = raw_count / max(1e-9, (raw_last - r["raw_started_ns"]) / 1e9)
+        raw_us = r["raw_cpu"] / r["burst_n"] * 1e6
+        rows[-1]["reference"] += (f"; raw zenoh puts of {r['size']} B: {raw_rate:.0f}/s received "
+                                  f"({raw_count} of {r['burst_n']}), owner CPU {raw_us:.0f} us"
+                                  f" per put")
+        batched = r["counts"].get("batched", 0)
+        b_last = r["last_ns"].get("batched", r["batched_ns"])
+        b_rate = batched / max(1e-9, (b_last - r["batched_ns"]) / 1e9)
+        b_owner_us = r["batched_owner_cpu"] / r["burst_n"] * 1e6
+        b_first, b_last_cpu = r["cpu"].get("batched", [0.0, 0.0])
+        b_replica_us = (b_last_cpu - b_first) / max(1, batched - 1) * 1e6
+        rows.append({
+            "benchmark": f"graph updates replicated per second, ticks of {TICK} as one message "
+                         f"(burst of 20,000), {label}",
+            "measured": b_rate, "unit": "updates/s", "target": ">= 20000 updates/s",
+            "passed": b_rate >= 20_000 and batched == r["burst_n"],
+            "reference": f"{r['burst_n'] - batched} of {r['burst_n']} lost; CPU per update: "
+                         f"owner {b_owner_us:.0f} us, replica {b_replica_us:.0f} us (unbatched "
+                         f"above: {owner_us:.0f} / {replica_us:.0f} us; a raw put {raw_us:.0f} "
+                         f"us); raw zenoh {raw_rate:.0f} puts/s"})
+        b_sustained = r["counts"].get("batched_sustained", 0)
+        b_lost = r["sustained_n"] - b_sustained
+        rows.append({
+            "benchmark": f"updates lost at a sustained 10,000/s in ticks of {TICK}, {label}",
+            "measured": b_lost, "unit": "updates", "target": "0 (at >= 9,500/s achieved)",
+            "passed": b_lost == 0 and r["batched_sustained_rate"] >= 9_500,
+            "reference": f"owner kept up {r['batched_sustained_rate']:.0f}/s; latency median "
+                         f"{_quantile(r['latencies_ns'].get('batched_sustained', [0]), 0.5):.3f}"
+                         f" ms (the first update of a tick waits for its end)"})
         late = r["late"]
         rows.append({
             "benchmark": f"late joiner in sync with a 50,000-node graph, {label}",

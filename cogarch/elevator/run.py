@@ -320,7 +320,10 @@ def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None
     if split:
         from cogarch.transport.lockstep import SplitPeopleDetector
 
-        split_run = SplitPeopleDetector(runtime)
+        # The config's ``transport:`` section (certificates, access control), if it has one.
+        config_file = Path(path) / "config.yaml" if Path(path).is_dir() else Path(path)
+        split_run = SplitPeopleDetector(runtime, settings=config.transport,
+                                        settings_file=config_file)
     if echo is not None:
         print(f"cogarch run: {config.directory} seed {seed}, {sworld.world.replace('_', ' ')} world"
               + (f", faults {', '.join(sworld.faults)}" if sworld.faults else ""), file=echo)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -98,6 +99,9 @@ class ChallengeConfig:
         door_blocker: the person who stands in the doorway in the ``door_blocked`` variant.
         scenario: the arena, loaded.
         less_helpful: what the less helpful world adds to the helpful one.
+        transport: the ``transport:`` section (a
+            :class:`~cogarch.transport.zenoh_session.ZenohSettings`: certificates, access
+            control, ``insecure``) for the runs that open one (``cogarch run --split``), or None.
     """
 
     directory: Path
@@ -115,6 +119,7 @@ class ChallengeConfig:
     door_blocker: str | None
     scenario: Scenario
     less_helpful: LessHelpful = field(default_factory=LessHelpful)
+    transport: Any = None
 
 
 @dataclass
@@ -204,9 +209,16 @@ def load_config(path: str | Path) -> ChallengeConfig:
     less_node = doc.get("less_helpful", None)
     if less_node is not None:
         less_helpful = _read_less_helpful(less_node)
+    transport = None
+    transport_node = doc.get("transport", None)
+    if transport_node is not None:  # checked now, even when this run opens no transport
+        from cogarch.transport.settings import transport_settings
+
+        transport = transport_settings(transport_node, base)
     doc.finish()
     return ChallengeConfig(base, mission, problem, world, navigation, shop_list, time_limit, robot, elevator,
-                           passengers, variation, faults, door_blocker, scenario, less_helpful)
+                           passengers, variation, faults, door_blocker, scenario, less_helpful,
+                           transport)
 
 
 def _rate(node: Located) -> float:

@@ -19,9 +19,10 @@ In the robot's process::
     with SplitPeopleDetector(runtime) as split:   # spawns the tracker, adds the stand-in
         runtime.run(...)
 
-The tracker process is ``python -m cogarch.transport.lockstep --port P`` (spawned by
-:class:`SplitPeopleDetector`); both listen and connect on 127.0.0.1 only, without multicast
-scouting, and close their sessions on the way out.
+The tracker process is ``python -m cogarch.transport.lockstep --connect L`` (spawned by
+:class:`SplitPeopleDetector`); by default both listen and connect on 127.0.0.1 only, without
+multicast scouting, and close their sessions on the way out. A challenge config's
+``transport:`` section (mutual TLS, access control, namespace) is used by both processes.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import re
 import subprocess
 import sys
 import threading
@@ -314,16 +316,24 @@ class LockstepHost:
             request.finish()
 
 
-def serve_tracker(port: int, robot_process: str = "main", process_id: str = TRACKER_PROCESS,
-                  ready_timeout: float = 30.0) -> int:
-    """The tracker process's body: serve the people detector until ``robot_process`` leaves."""
-    from cogarch.transport.zenoh_session import ZenohBus, loopback
+def serve_tracker(connect: str, robot_process: str = "main", process_id: str = TRACKER_PROCESS,
+                  ready_timeout: float = 30.0, settings: Any = None) -> int:
+    """The tracker process's body: serve the people detector until ``robot_process`` leaves.
+
+    Args:
+        connect: the locator the robot's process listens on.
+        settings: the ``transport:`` settings both processes share (certificates, access
+            control, namespace), or None for plain loopback.
+    """
+    from cogarch.transport.zenoh_session import ZenohSettings, open_bus
 
     import os
 
     parent = os.getppid()
     gone = threading.Event()
-    with ZenohBus(process_id, connect=[loopback(port)]) as bus:
+    settings = ZenohSettings(connect=[connect]) if settings is None else \
+        dataclasses.replace(settings, listen=None, connect=[connect])
+    with open_bus(process_id, settings) as bus:
         host = LockstepHost(bus)
         seen = threading.Event()
         bus.watch_tokens(process_token_expr(robot_process),
@@ -346,28 +356,49 @@ def serve_tracker(port: int, robot_process: str = "main", process_id: str = TRAC
 class SplitPeopleDetector:
     """Runs a runtime's ``people_detector`` in a child process, in lockstep (context manager).
 
-    Opens a zenoh bus listening on a free loopback port as ``main``, spawns
-    ``python -m cogarch.transport.lockstep`` connected to it, waits until its people detector
-    answers, and adds a :class:`LockstepPeopleDetector` to ``runtime`` (before anything
-    activates ``people_detector``). ``close()`` ends the child and the session.
+    Opens a zenoh bus as ``main``, spawns ``python -m cogarch.transport.lockstep`` connected
+    to it, waits until its people detector answers, and adds a :class:`LockstepPeopleDetector`
+    to ``runtime`` (before anything activates ``people_detector``). ``close()`` ends the
+    child and the session.
+
+    Without settings, ``main`` listens on a free loopback port (plain TCP). With the
+    ``transport:`` settings of a mission's config, both processes use them (the child reads
+    them from ``settings_file``): the same certificate, access control and namespace; ``main``
+    listens where they say (a free port where they say port 0) and the child connects to the
+    first of those locators (on loopback when it is every interface).
 
     Args:
         runtime: the robot's runtime.
         options: keyword options for the remote skill.
         start_timeout: seconds to wait for the child to serve.
+        settings: a :class:`~cogarch.transport.zenoh_session.ZenohSettings`, or None.
+        settings_file: the file whose ``transport:`` section ``settings`` came from.
 
     Raises:
         TransportError: zenoh is missing, or the child did not come up.
     """
 
     def __init__(self, runtime: Any, *, options: dict[str, Any] | None = None,
-                 start_timeout: float = 60.0) -> None:
-        from cogarch.transport.zenoh_session import ZenohBus, loopback, pick_free_port
+                 start_timeout: float = 60.0, settings: Any = None,
+                 settings_file: str | None = None) -> None:
+        from cogarch.transport.zenoh_session import (ZenohSettings, loopback, open_bus,
+                                                     pick_free_port)
 
+        if settings is not None and settings_file is None:
+            raise ValueError("the child reads the settings from settings_file: give both")
         self.port = pick_free_port()
-        self.bus = ZenohBus("main", listen=[loopback(self.port)])
-        self.process: subprocess.Popen[bytes] | None = subprocess.Popen(
-            [sys.executable, "-m", "cogarch.transport.lockstep", "--port", str(self.port)])
+        own_settings = settings is not None
+        if settings is None:
+            settings = ZenohSettings(listen=[loopback(self.port)])
+        else:
+            settings = dataclasses.replace(settings, listen=[
+                _FREE_PORT.sub(f":{self.port}", e, count=1) for e in settings.listen])
+        self.locator = _on_loopback(settings.listen[0])
+        self.bus = open_bus("main", settings)
+        command = [sys.executable, "-m", "cogarch.transport.lockstep", "--connect", self.locator]
+        if settings_file is not None and own_settings:
+            command += ["--transport", str(settings_file)]
+        self.process: subprocess.Popen[bytes] | None = subprocess.Popen(command)
         try:
             self._wait_served(start_timeout)
         except BaseException:
@@ -414,12 +445,32 @@ class SplitPeopleDetector:
         self.close()
 
 
+_FREE_PORT = re.compile(r":0(?=$|#)")  # a locator's port 0: pick one (the child must know it)
+_ANY_ADDRESS = {"0.0.0.0": "127.0.0.1", "[::]": "[::1]"}
+
+
+def _on_loopback(locator: str) -> str:
+    """The locator a process on this machine connects to for ``locator`` (listened on)."""
+    protocol, _, address = locator.partition("/")
+    for every, loop in _ANY_ADDRESS.items():
+        if address.startswith(every + ":"):
+            address = loop + address[len(every):]
+    return f"{protocol}/{address}"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description="serve the people detector in lockstep")
-    parser.add_argument("--port", type=int, required=True, help="loopback port main listens on")
+    parser.add_argument("--connect", required=True, help="the locator main listens on")
+    parser.add_argument("--transport", default=None, metavar="FILE",
+                        help="a file whose 'transport:' section both processes use")
     parser.add_argument("--robot-process", default="main")
     args = parser.parse_args(argv)
-    return serve_tracker(args.port, args.robot_process)
+    settings = None
+    if args.transport is not None:
+        from cogarch.transport.settings import load_transport_settings
+
+        settings = load_transport_settings(args.transport)
+    return serve_tracker(args.connect, args.robot_process, settings=settings)
 
 
 if __name__ == "__main__":
