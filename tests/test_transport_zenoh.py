@@ -22,7 +22,7 @@ pytest.importorskip("zenoh")
 from cogarch.components import Component  # noqa: E402
 from cogarch.knowledge_graph.graph import KnowledgeGraph  # noqa: E402
 from cogarch.runtime import Runtime  # noqa: E402
-from cogarch.transport.bus import TransportError  # noqa: E402
+from cogarch.transport.bus import TransportError, process_token_expr  # noqa: E402
 from cogarch.transport.graph_replication import GraphPublisher, GraphReplica  # noqa: E402
 from cogarch.transport.remote_activation import RemoteComponent, serve_activations  # noqa: E402
 from cogarch.transport.zenoh_session import (ZenohBus, ZenohSettings, loopback,  # noqa: E402
@@ -121,30 +121,68 @@ def test_late_joiner_across_processes_matches_the_owner_exactly() -> None:
             assert replica.feed.gaps == 0 and not replica.errors
 
 
+def _buffered_at_most() -> int:
+    """Bytes the kernel can buffer on one loopback TCP connection (send + receive side)."""
+    total = 0
+    for name in ("tcp_wmem", "tcp_rmem"):
+        try:
+            total += int(Path(f"/proc/sys/net/ipv4/{name}").read_text().split()[2])
+        except (OSError, ValueError, IndexError):
+            total += 32 * 2 ** 20  # not Linux: a generous guess
+    return total
+
+
+def _blocked_ns() -> int:
+    """A clock of the time this thread spent blocked (asleep, waiting on a lock or a queue).
+
+    Wall time less the time on a CPU and the time waiting for one (Linux's
+    /proc/thread-self/schedstat), so a loaded machine does not inflate it; wall time where
+    that file is missing.
+    """
+    wall = time.monotonic_ns()
+    try:
+        on_cpu, waiting = Path("/proc/thread-self/schedstat").read_text().split()[:2]
+    except (OSError, ValueError):
+        return wall
+    return wall - int(on_cpu) - int(waiting)
+
+
 def test_a_frozen_follower_neither_stalls_the_owner_nor_misses_changes() -> None:
+    # Long leases: however long the writing takes on this machine, the frozen follower is not
+    # dropped for its silence, so the owner writes to a peer that stands still all along.
+    # Nothing below waits a fixed time: each step waits for a condition (a guard only).
+    lease = 120.0
     port = pick_free_port()
     graph = KnowledgeGraph()
     graph.add_node("robot", "robot")
-    with ZenohBus("owner", listen=[loopback(port)]) as bus, peer("follower", port) as mirror:
+    with ZenohBus("owner", listen=[loopback(port)], lease=lease) as bus, \
+            peer("follower", port, lease) as mirror:
+        lost: list[str] = []
+        bus.watch_tokens(process_token_expr("follower"), lambda key: None, lost.append)
         publisher = GraphPublisher(bus, graph, "robot")
-        mirror.expect("synced")
+        mirror.expect("synced", timeout=120.0)
         mirror.process.send_signal(signal.SIGSTOP)
         rng = random.Random(7)
-        worst, i, sent, frozen_at = 0.0, 0, 0, time.monotonic()
-        # 64 MB, more than the socket buffers and zenoh's queues hold, however slowly this
-        # (shared) machine runs today; and at least a second of it.
-        while sent < 64_000_000 or time.monotonic() - frozen_at < 1.0:
-            assert time.monotonic() - frozen_at < 60.0
+        i, sent, worst = 0, 0, 0
+        # Twice what the socket buffers hold, plus 32 MB for zenoh's queues: it cannot all be
+        # buffered for the stopped process, however fast or slowly this machine runs.
+        volume = 2 * _buffered_at_most() + 32 * 2 ** 20
+        while sent < volume:
             i += 1
-            started = time.monotonic()
+            started = _blocked_ns()
             change_randomly(graph, rng, i)
             graph.update_node("robot", log="x" * 100_000, i=i)
+            worst = max(worst, _blocked_ns() - started)
             sent += 100_000
-            worst = max(worst, time.monotonic() - started)
-        assert worst < 0.5  # zenoh drops for the frozen peer instead of blocking the writer
+        assert not lost  # the follower was frozen all along, never dropped for its silence
+        # Blocking congestion control would have held one put for zenoh's whole block wait
+        # (5 s; what is measured here leaves out time spent running or waiting for a CPU).
+        block_wait_ns = int(bus.settings.to_config().get_json(
+            "transport/link/tx/queue/congestion_control/block/wait_before_close")) * 1000
+        assert worst < block_wait_ns / 2, worst  # zenoh dropped for the frozen peer instead
         mirror.process.send_signal(signal.SIGCONT)
         mirror.send(f"state {publisher.seq}")
-        reported = mirror.expect("state")
+        reported = mirror.expect("state", timeout=150.0)
         assert reported["seq"] == publisher.seq
         assert reported["state"] == json.loads(json.dumps(graph_state(graph)))
         assert reported["snapshots"] >= 2  # deltas were dropped, and a snapshot made up for them

@@ -3,7 +3,7 @@
 Usage:
     transport_peer.py owner PORT RUN          publish graph 'robot'; stdin: "burst N",
                                               "stream" (change until "stop"), "quit"
-    transport_peer.py follower PORT           mirror graph 'robot'; stdin: "state"
+    transport_peer.py follower PORT [LEASE]   mirror graph 'robot'; stdin: "state SEQ"
     transport_peer.py host PORT LEASE         run 'people_tracker' for remote activators
     transport_peer.py activator PORT LEASE    activate 'people_tracker' on host 'tracker'
 
@@ -110,17 +110,17 @@ def owner(port: int, run: str) -> None:
                 break
 
 
-def follower(port: int) -> None:
+def follower(port: int, lease: float = 2.0) -> None:
     from cogarch.transport.graph_replication import GraphReplica
 
-    with ZenohBus("follower", connect=[loopback(port)]) as bus:
+    with ZenohBus("follower", connect=[loopback(port)], lease=lease) as bus:
         graph = KnowledgeGraph()
         replica = GraphReplica(bus, graph, "robot")
-        replica.wait_synced(timeout=20.0)
+        replica.wait_synced(timeout=120.0)
         say(event="synced", seq=replica.seq)
         for line in sys.stdin:
             if line.split()[:1] == ["state"]:  # "state SEQ": report once SEQ is applied
-                replica.wait_for(int(line.split()[1]), timeout=10.0)
+                replica.wait_for(int(line.split()[1]), timeout=120.0)
                 say(event="state", seq=replica.seq, snapshots=replica.feed.snapshots,
                     state=graph_state(graph))
 
@@ -162,7 +162,7 @@ def main() -> None:
     if role == "owner":
         owner(port, sys.argv[3])
     elif role == "follower":
-        follower(port)
+        follower(port, *map(float, sys.argv[3:4]))
     elif role == "host":
         host(port, float(sys.argv[3]))
     else:
