@@ -18,7 +18,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                              "door_blocked, no_press, no_answer")
     parser.add_argument("--quiet", action="store_true", help="no live progress or score table")
     parser.add_argument("--split", action="store_true",
-                        help="run the people detector in a second process (zenoh, loopback), "
+                        help="run the people detector in a second process (zenoh: loopback, or the "
+                             "config's transport: section), "
                              "in lockstep: same score as in one process")
     # The helpful world stays the default until the less helpful one meets its success target
     # (examples/elevator_challenge/README.md gives both worlds' measured rates).

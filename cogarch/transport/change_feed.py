@@ -60,6 +60,7 @@ from contextlib import contextmanager
 from typing import Any
 
 from cogarch.transport.bus import Bus, Request, TransportError, check_key, new_run_id
+from cogarch.transport.wire_json import from_json
 
 #: Root of every change-feed key.
 FEED_PREFIX = "cogarch/feed"
@@ -394,7 +395,7 @@ class FeedFollower:
 
     def _decode(self, payload: bytes, what: str, body: str | None) -> tuple[str, int, Any] | None:
         try:
-            message = json.loads(payload)
+            message = from_json(payload)
         except (ValueError, UnicodeDecodeError) as exc:
             self._drop(f"malformed {what}", f"not JSON: {exc}")
             return None

@@ -21,7 +21,6 @@ dicts; tuples arrive as lists, numpy arrays and scalars as lists and numbers.
 
 from __future__ import annotations
 
-import json
 import logging
 import math
 import threading
@@ -35,6 +34,7 @@ from cogarch.knowledge_graph.graph import GraphError, GraphEvent, KnowledgeGraph
 from cogarch.knowledge_graph.transforms import Transform
 from cogarch.transport.bus import Bus, TransportError, check_name
 from cogarch.transport.change_feed import ChangeFeed, FeedReplica
+from cogarch.transport.wire_json import to_json
 
 log = logging.getLogger(__name__)
 
@@ -64,24 +64,6 @@ class _replica_writes:  # noqa: N801 - used as a context manager, one per applie
 def _is_replica_write(graph: KnowledgeGraph) -> bool:
     ids = getattr(_applying, "ids", None)
     return ids is not None and id(graph) in ids
-
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, (set, frozenset)):
-        return sorted(value)
-    raise TypeError(f"a {type(value).__name__} is not JSON (use numbers, strings, lists, dicts)")
-
-
-_ENCODER = json.JSONEncoder(default=_plain, separators=(",", ":"))
-
-
-def to_json(value: Any) -> str:
-    """Compact JSON, with numpy values as plain numbers and lists."""
-    return _ENCODER.encode(value)
 
 
 def graph_topic(name: str) -> str:
