@@ -13,7 +13,13 @@ with access control (a throw-away CA). Rows:
 - the same two with the updates of a tick sent as one message (``GraphPublisher.batch``):
   a burst of 20,000 in ticks of 100, and 10,000/s as 100 ticks/s of 100 updates;
 - a late joiner syncing a 50,000-node graph (from creating the replica to the graph in place);
-- JSON against msgpack for the deltas (size, encode + decode time), in this process.
+- JSON (orjson, and the json module) against msgpack for the deltas (size, encode + decode
+  CPU time), in this process, interleaved, best of three rounds;
+- CPU time per replicated update and for a 50,000-node late join over the in-process bus
+  (owner and follower in this thread: no transport, no scheduling), each variant run in
+  turn, three rounds, the best kept: one message per update against ticks of 100, orjson
+  against the json module, beside the graph work alone (the floor). CPU time, interleaved,
+  is what a loaded machine distorts least.
 """
 
 from __future__ import annotations
@@ -281,8 +287,17 @@ def _quantile(values: list[int], q: float) -> float:
 
 
 def _encodings() -> list[dict]:
-    """JSON against msgpack for graph deltas: bytes and encode + decode time per delta."""
+    """JSON against msgpack for graph deltas: bytes and encode + decode CPU time per delta."""
     import msgpack
+
+    codecs = [("json module", lambda d: json.dumps(d, separators=(",", ":")).encode(),
+               json.loads), ("msgpack", msgpack.packb, msgpack.unpackb)]
+    try:
+        import orjson
+
+        codecs.insert(0, ("orjson", orjson.dumps, orjson.loads))
+    except ImportError:
+        pass
 
     graph = KnowledgeGraph()
     graph.add_node(NODE, "person", mood="negative", confidence=0.87, last_seen=12.3,
@@ -293,18 +308,119 @@ def _encodings() -> list[dict]:
                   "k": "tf", "p": "map", "c": NODE, "st": 12.3,
                   "m": [1.0, 0.0, 0.0, 3.2, 0.0, 1.0, 0.0, 1.4, 0.0, 0.0, 1.0, 0.0,
                         0.0, 0.0, 0.0, 1.0]}}]
-    rows = []
+    best: dict[str, float] = {}
     n = 20000
-    for name, encode, decode in (("json", lambda d: json.dumps(d, separators=(",", ":")).encode(),
-                                  json.loads),
-                                 ("msgpack", msgpack.packb, msgpack.unpackb)):
-        sizes = [len(encode(d)) for d in deltas]
-        started = time.perf_counter()
-        for _ in range(n // len(deltas)):
-            for d in deltas:
-                decode(encode(d))
-        per = (time.perf_counter() - started) / n * 1e6
-        rows.append({"encoding": name, "bytes": sizes, "us": per})
+    for _ in range(3):
+        for name, encode, decode in codecs:
+            started = time.process_time()
+            for _ in range(n // len(deltas)):
+                for d in deltas:
+                    decode(encode(d))
+            per = (time.process_time() - started) / n * 1e6
+            best[name] = min(best.get(name, float("inf")), per)
+    return [{"encoding": name, "bytes": [len(encode(d)) for d in deltas], "us": best[name]}
+            for name, encode, _ in codecs]
+
+
+def _in_process_update_us(batched: bool, n: int) -> float:
+    """CPU us per update, owner and follower both in this thread on the in-process bus."""
+    from cogarch.transport.bus import InProcessBus, InProcessNetwork
+
+    network = InProcessNetwork()
+    graph, mirror = KnowledgeGraph(), KnowledgeGraph()
+    graph.add_node(NODE, "person", phase="setup")
+    publisher = GraphPublisher(InProcessBus("owner", network), graph, "cpu")
+    replica = GraphReplica(InProcessBus("mirror", network), mirror, "cpu")
+    replica.wait_synced(5.0)
+    mirror.subscribe(lambda event: None)  # a listener, as a runtime's graph has
+    started = time.process_time()
+    for tick in range(n // TICK):
+        if batched:
+            with publisher.batch():
+                for i in range(TICK):
+                    _change(graph, "cpu", i)
+        else:
+            for i in range(TICK):
+                _change(graph, "cpu", i)
+        replica.poll()
+    took = time.process_time() - started
+    replica.close()
+    publisher.close()
+    return took / n * 1e6
+
+
+def _graph_only_us(n: int) -> float:
+    """The floor: the same update made in the owner's graph and in the mirror's, no transport."""
+    graph, mirror = KnowledgeGraph(), KnowledgeGraph()
+    for g in (graph, mirror):
+        g.add_node(NODE, "person", phase="setup")
+        g.subscribe(lambda event: None)
+    started = time.process_time()
+    for i in range(n):
+        _change(graph, "cpu", i)
+        mirror.update_node(NODE, **{k: v for k, v in graph.node(NODE).items() if k != "type"})
+    return (time.process_time() - started) / n * 1e6
+
+
+def _in_process_late_join_s() -> float:
+    """CPU s for a replica to sync a 50,000-node graph over the in-process bus."""
+    from cogarch.transport.bus import InProcessBus, InProcessNetwork
+
+    network = InProcessNetwork()
+    publisher = GraphPublisher(InProcessBus("owner", network), _big_graph(), "big")
+    started = time.process_time()
+    replica = GraphReplica(InProcessBus("late", network), KnowledgeGraph(), "big")
+    assert replica.wait_synced(30.0)
+    took = time.process_time() - started
+    replica.close()
+    publisher.close()
+    return took
+
+
+def _graph_build_s() -> float:
+    started = time.process_time()
+    _big_graph()
+    return time.process_time() - started
+
+
+def _cpu_rows(quick: bool) -> list[dict]:
+    from cogarch.transport import wire_json
+
+    n = 5000 if quick else 20000
+    have_orjson = wire_json.orjson is not None
+    codecs = {"orjson": wire_json.orjson, "json module": None} if have_orjson \
+        else {"json module": None}
+    best: dict[str, float] = {}
+
+    def keep(name: str, value: float) -> None:
+        best[name] = min(best.get(name, float("inf")), value)
+
+    try:
+        for _ in range(3):
+            keep("graph", _graph_only_us(n))
+            keep("build", _graph_build_s())
+            for codec, module in codecs.items():
+                wire_json.orjson = module
+                for batched in (False, True):
+                    keep(f"{codec} {batched}", _in_process_update_us(batched, n))
+                keep(f"{codec} late", _in_process_late_join_s())
+    finally:
+        wire_json.orjson = codecs.get("orjson")
+    chosen = "orjson" if have_orjson else "json module"
+    rows = [{
+        "benchmark": f"CPU per replicated update, owner + follower, in-process bus, ticks of "
+                     f"{TICK} as one message, {chosen}",
+        "measured": best[f"{chosen} True"], "unit": "us", "target": "<= 50 us (20,000/s, both sides on one core)",
+        "passed": best[f"{chosen} True"] <= 50,
+        "reference": "; ".join(f"{codec}: {best[f'{codec} False']:.1f} us one message each, "
+                               f"{best[f'{codec} True']:.1f} us batched" for codec in codecs)
+                     + f"; the graph work alone (both graphs) {best['graph']:.1f} us"}]
+    rows.append({
+        "benchmark": f"CPU of a late join, 50,000 nodes, in-process bus, {chosen}",
+        "measured": best[f"{chosen} late"], "unit": "s", "target": "<= 1 s",
+        "passed": best[f"{chosen} late"] <= 1.0,
+        "reference": "; ".join(f"{codec} {best[f'{codec} late']:.2f} s" for codec in codecs)
+                     + f"; building the 50,000 nodes alone {best['build']:.2f} s"})
     return rows
 
 
@@ -393,13 +509,16 @@ def run(quick: bool = False) -> list[dict]:
             "reference": f"{late['nodes']} nodes; CPU {late['cpu_s']:.2f} s in the joiner; "
                          f"{late['with_session_s']:.2f} s including opening the session and "
                          f"connecting"})
+    rows += _cpu_rows(quick)
     enc = {row["encoding"]: row for row in _encodings()}
+    chosen = "orjson" if "orjson" in enc else "json module"
     rows.append({
-        "benchmark": "graph delta encode+decode, JSON (chosen) vs msgpack",
-        "measured": enc["json"]["us"], "unit": "us/delta", "target": "reference",
+        "benchmark": f"graph delta encode+decode CPU, JSON by {chosen} (chosen) vs msgpack",
+        "measured": enc[chosen]["us"], "unit": "us/delta", "target": "reference",
         "passed": True,
-        "reference": f"msgpack {enc['msgpack']['us']:.2f} us/delta; bytes JSON "
-                     f"{enc['json']['bytes']} vs msgpack {enc['msgpack']['bytes']}"})
+        "reference": "; ".join(f"{name} {row['us']:.2f} us/delta" for name, row in enc.items()
+                               if name != chosen)
+                     + f"; bytes JSON {enc[chosen]['bytes']} vs msgpack {enc['msgpack']['bytes']}"})
     return rows
 
 
