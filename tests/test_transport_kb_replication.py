@@ -112,3 +112,18 @@ def test_malformed_knowledge_changes_are_dropped_before_the_knowledge_base(
     replica.poll()
     assert sum(replica.feed.dropped.values()) == 4 and replica.synced
     assert state(mirror) == state(owner) and not replica.errors
+
+
+def test_knowledge_changes_of_one_batch_arrive_together(network: InProcessNetwork) -> None:
+    owner, mirror = new_kb(), new_kb(problem=False)
+    publisher = KnowledgePublisher(InProcessBus("executive", network), owner, "robot")
+    replica = KnowledgeReplica(InProcessBus("monitor", network), mirror, "robot")
+    assert replica.wait_synced(1.0)
+    with publisher.batch():
+        owner.add_fact("(robot_at tiago hall)")
+        owner.remove_fact("(robot_at tiago kitchen)")
+        owner.set_function("(battery tiago)", 42.5)
+        replica.poll()
+        assert not mirror.holds("(robot_at tiago hall)")  # not sent before the batch ends
+    assert replica.wait_for(publisher.seq, 1.0)
+    assert state(mirror) == state(owner) and replica.feed.gaps == 0

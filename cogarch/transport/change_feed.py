@@ -492,9 +492,9 @@ class FeedFollower:
                                   f"('{self.writer_process}'): another peer is using its "
                                   f"identity; resynchronising")
                 self.duplicates += 1
-            else:  # a gap: hold this and the rest for after the snapshot
-                self._resync_locked("gaps", [(run, first + k, c, digest)
-                                             for k, c in enumerate(changes) if k >= offset])
+            else:  # a gap: hold this and the rest (bounded) for after the snapshot
+                rest = [(run, first + k, c, digest) for k, c in enumerate(changes) if k >= offset]
+                self._resync_locked("gaps", rest if len(rest) <= self.max_pending else None)
                 self._ready.notify_all()
                 return True, None
         self._ready.notify_all()

@@ -58,6 +58,10 @@ class KnowledgePublisher:
     def seq(self) -> int:
         return self.feed.seq
 
+    def batch(self) -> Any:
+        """``with publisher.batch():`` sends the knowledge changes made inside as one message."""
+        return self.feed.batch()
+
     def close(self) -> None:
         self._unsubscribe()
         self.feed.close()
