@@ -71,6 +71,8 @@ def mtls_challenge(tmp_path: Path) -> Any:
 
     def make(writes: str) -> Path:
         directory = challenge_with(tmp_path, f"""transport:
+  robot: robot_a                    # both processes in the namespace 3/robot_a/
+  domain: 3
   listen: [tls/127.0.0.1:0]
   tls:                              # relative to config.yaml
     ca: certs/ca.pem
@@ -96,9 +98,11 @@ def test_a_split_run_opens_the_configs_mutual_tls_and_access_control(mtls_challe
     runtime = Runtime(robot=_Robot())
     with SplitPeopleDetector(runtime, settings=config.transport,
                              settings_file=directory / "config.yaml") as split:
-        assert split.bus.settings.authenticated and split.bus.settings.peers == {"robot": ["**"]}
+        opened = split.bus.inner.settings  # the bus is the namespace's view of the session
+        assert split.bus.prefix == "3/robot_a"
+        assert opened.authenticated and opened.peers == {"robot": ["**"]}
         assert split.locator.startswith("tls/127.0.0.1:") and not split.locator.endswith(":0")
-        assert split.bus.settings.listen == [split.locator]  # TLS only: no plain-TCP way in
+        assert opened.listen == [split.locator]  # TLS only: no plain-TCP way in
         runtime.activate("people_detector")
         runtime.run(duration=0.35)
         assert split.stand_in.requests == 5 and not split.stand_in.failed  # activate + 4 ticks
