@@ -8,9 +8,18 @@ a plain subscriber is the reference, and everything is measured twice: plain TCP
 with access control (a throw-away CA). Rows:
 
 - latency at 1,000 updates/s (median, p99), graph and raw zenoh, TLS off and on;
-- no drops at a sustained 10,000 updates/s; throughput of a burst of 20,000 updates;
+- no drops at a sustained 10,000 updates/s; throughput of a burst of 20,000 updates, each
+  update its own message, beside raw zenoh puts of the same size sent as fast as they go;
+- the same two with the updates of a tick sent as one message (``GraphPublisher.batch``):
+  a burst of 20,000 in ticks of 100, and 10,000/s as 100 ticks/s of 100 updates;
 - a late joiner syncing a 50,000-node graph (from creating the replica to the graph in place);
-- JSON against msgpack for the deltas (size, encode + decode time), in this process.
+- JSON (orjson, and the json module) against msgpack for the deltas (size, encode + decode
+  CPU time), in this process, interleaved, best of three rounds;
+- CPU time per replicated update and for a 50,000-node late join over the in-process bus
+  (owner and follower in this thread: no transport, no scheduling), each variant run in
+  turn, three rounds, the best kept: one message per update against ticks of 100, orjson
+  against the json module, beside the graph work alone (the floor). CPU time, interleaved,
+  is what a loaded machine distorts least.
 """
 
 from __future__ import annotations
@@ -30,6 +39,9 @@ from cogarch.transport.graph_replication import GraphPublisher, GraphReplica
 NODE = "person_1"
 RAW_KEY = "bench/raw"
 BIG = 50_000
+TICK = 100  # updates per tick in the batched rows
+# Raw reference payloads: 8 bytes send time, 1 byte phase, padding to a real delta's size.
+RAW_LATENCY, RAW_BURST = 0, 1
 
 
 class _Recorder:
@@ -95,8 +107,16 @@ def replica_main(port: int, tls_dir: str | None) -> None:
 
     with ZenohBus("bench-replica", _settings(port, tls_dir, "replica", listen=False)) as bus:
         raw: list[int] = []
-        bus.zenoh_session.declare_subscriber(RAW_KEY, lambda sample: raw.append(
-            time.monotonic_ns() - int.from_bytes(sample.payload.to_bytes()[:8], "little")))
+        raw_burst: list[int] = []  # arrival times
+
+        def on_raw(sample: Any) -> None:
+            now, payload = time.monotonic_ns(), sample.payload.to_bytes()
+            if payload[8] == RAW_BURST:
+                raw_burst.append(now)
+            else:
+                raw.append(now - int.from_bytes(payload[:8], "little"))
+
+        bus.zenoh_session.declare_subscriber(RAW_KEY, on_raw)
         graph = KnowledgeGraph()
         recorder = _Recorder(graph)
         replica = GraphReplica(bus, graph, "bench")
@@ -111,7 +131,9 @@ def replica_main(port: int, tls_dir: str | None) -> None:
         print(json.dumps({"event": "done", "latencies_ns": recorder.latencies_ns,
                           "counts": recorder.counts, "last_ns": recorder.last_ns,
                           "cpu": recorder.cpu,
-                          "raw_ns": raw, "snapshots": replica.feed.snapshots,
+                          "raw_ns": raw, "raw_burst": [len(raw_burst), raw_burst[-1]
+                                                       if raw_burst else 0],
+                          "snapshots": replica.feed.snapshots,
                           "gaps": replica.feed.gaps, "overflows": replica.feed.overflows,
                           "dropped": sum(replica.feed.dropped.values()),
                           "errors": list(replica.errors)}), flush=True)
@@ -149,10 +171,34 @@ def _paced(graph: KnowledgeGraph, phase: str, rate: float, count: int) -> None:
         _change(graph, phase, i)
 
 
+def _batched(publisher: GraphPublisher, graph: KnowledgeGraph, phase: str, count: int,
+             ticks_per_s: float | None) -> None:
+    """``count`` updates in ticks of TICK, each tick one message; paced when ``ticks_per_s``."""
+    start = time.monotonic_ns()
+    for tick in range(count // TICK):
+        if ticks_per_s is not None:
+            due = start + int(tick * 1e9 / ticks_per_s)
+            left = due - time.monotonic_ns()
+            if left > 0:
+                time.sleep(left / 1e9)
+        with publisher.batch():
+            for i in range(tick * TICK, (tick + 1) * TICK):
+                _change(graph, phase, i)
+
+
+def _raw_burst(session: Any, count: int, size: int) -> float:
+    """Raw zenoh puts of ``size`` bytes as fast as they go; returns this process's CPU s."""
+    payload = b"\0" * 8 + bytes([RAW_BURST]) + b"x" * max(0, size - 9)
+    cpu = time.process_time()
+    for _ in range(count):
+        session.put(RAW_KEY, payload)
+    return time.process_time() - cpu
+
+
 def _raw_paced(session: Any, rate: float, count: int, size: int) -> None:
     period = 1e9 / rate
     start = time.monotonic_ns()
-    pad = b"x" * max(0, size - 8)
+    pad = bytes([RAW_LATENCY]) + b"x" * max(0, size - 9)
     for i in range(count):
         due = start + int(i * period)
         left = due - time.monotonic_ns()
@@ -196,6 +242,18 @@ def _one_setting(tls_dir: str | None, quick: bool) -> dict[str, Any]:
             _paced(graph, "sustained", 10_000.0, sustained_n)
             sustained_s = time.monotonic() - sustained_started
             time.sleep(0.2)
+            raw_started = time.monotonic_ns()
+            raw_cpu = _raw_burst(bus.zenoh_session, burst_n, size)
+            time.sleep(0.5)
+            batched_started = time.monotonic()
+            _batched(publisher, graph, "batched_sustained", sustained_n, 10_000.0 / TICK)
+            batched_sustained_s = time.monotonic() - batched_started
+            time.sleep(0.2)
+            batched_ns = time.monotonic_ns()
+            cpu_started = time.process_time()
+            _batched(publisher, graph, "batched", burst_n, None)
+            batched_owner_cpu = time.process_time() - cpu_started
+            time.sleep(0.5)
             started = time.monotonic_ns()
             cpu_started = time.process_time()
             for i in range(burst_n):
@@ -216,6 +274,9 @@ def _one_setting(tls_dir: str | None, quick: bool) -> dict[str, Any]:
     report.update(started_ns=started, published_ns=published, latency_n=latency_n,
                   sustained_n=sustained_n, burst_n=burst_n, size=size,
                   sustained_rate=sustained_n / sustained_s, owner_cpu=owner_cpu,
+                  raw_started_ns=raw_started, raw_cpu=raw_cpu, batched_ns=batched_ns,
+                  batched_owner_cpu=batched_owner_cpu,
+                  batched_sustained_rate=sustained_n / batched_sustained_s,
                   late=json.loads(late.stdout.strip().splitlines()[-1]))
     return report
 
@@ -226,8 +287,17 @@ def _quantile(values: list[int], q: float) -> float:
 
 
 def _encodings() -> list[dict]:
-    """JSON against msgpack for graph deltas: bytes and encode + decode time per delta."""
+    """JSON against msgpack for graph deltas: bytes and encode + decode CPU time per delta."""
     import msgpack
+
+    codecs = [("json module", lambda d: json.dumps(d, separators=(",", ":")).encode(),
+               json.loads), ("msgpack", msgpack.packb, msgpack.unpackb)]
+    try:
+        import orjson
+
+        codecs.insert(0, ("orjson", orjson.dumps, orjson.loads))
+    except ImportError:
+        pass
 
     graph = KnowledgeGraph()
     graph.add_node(NODE, "person", mood="negative", confidence=0.87, last_seen=12.3,
@@ -238,18 +308,119 @@ def _encodings() -> list[dict]:
                   "k": "tf", "p": "map", "c": NODE, "st": 12.3,
                   "m": [1.0, 0.0, 0.0, 3.2, 0.0, 1.0, 0.0, 1.4, 0.0, 0.0, 1.0, 0.0,
                         0.0, 0.0, 0.0, 1.0]}}]
-    rows = []
+    best: dict[str, float] = {}
     n = 20000
-    for name, encode, decode in (("json", lambda d: json.dumps(d, separators=(",", ":")).encode(),
-                                  json.loads),
-                                 ("msgpack", msgpack.packb, msgpack.unpackb)):
-        sizes = [len(encode(d)) for d in deltas]
-        started = time.perf_counter()
-        for _ in range(n // len(deltas)):
-            for d in deltas:
-                decode(encode(d))
-        per = (time.perf_counter() - started) / n * 1e6
-        rows.append({"encoding": name, "bytes": sizes, "us": per})
+    for _ in range(3):
+        for name, encode, decode in codecs:
+            started = time.process_time()
+            for _ in range(n // len(deltas)):
+                for d in deltas:
+                    decode(encode(d))
+            per = (time.process_time() - started) / n * 1e6
+            best[name] = min(best.get(name, float("inf")), per)
+    return [{"encoding": name, "bytes": [len(encode(d)) for d in deltas], "us": best[name]}
+            for name, encode, _ in codecs]
+
+
+def _in_process_update_us(batched: bool, n: int) -> float:
+    """CPU us per update, owner and follower both in this thread on the in-process bus."""
+    from cogarch.transport.bus import InProcessBus, InProcessNetwork
+
+    network = InProcessNetwork()
+    graph, mirror = KnowledgeGraph(), KnowledgeGraph()
+    graph.add_node(NODE, "person", phase="setup")
+    publisher = GraphPublisher(InProcessBus("owner", network), graph, "cpu")
+    replica = GraphReplica(InProcessBus("mirror", network), mirror, "cpu")
+    replica.wait_synced(5.0)
+    mirror.subscribe(lambda event: None)  # a listener, as a runtime's graph has
+    started = time.process_time()
+    for tick in range(n // TICK):
+        if batched:
+            with publisher.batch():
+                for i in range(TICK):
+                    _change(graph, "cpu", i)
+        else:
+            for i in range(TICK):
+                _change(graph, "cpu", i)
+        replica.poll()
+    took = time.process_time() - started
+    replica.close()
+    publisher.close()
+    return took / n * 1e6
+
+
+def _graph_only_us(n: int) -> float:
+    """The floor: the same update made in the owner's graph and in the mirror's, no transport."""
+    graph, mirror = KnowledgeGraph(), KnowledgeGraph()
+    for g in (graph, mirror):
+        g.add_node(NODE, "person", phase="setup")
+        g.subscribe(lambda event: None)
+    started = time.process_time()
+    for i in range(n):
+        _change(graph, "cpu", i)
+        mirror.update_node(NODE, **{k: v for k, v in graph.node(NODE).items() if k != "type"})
+    return (time.process_time() - started) / n * 1e6
+
+
+def _in_process_late_join_s() -> float:
+    """CPU s for a replica to sync a 50,000-node graph over the in-process bus."""
+    from cogarch.transport.bus import InProcessBus, InProcessNetwork
+
+    network = InProcessNetwork()
+    publisher = GraphPublisher(InProcessBus("owner", network), _big_graph(), "big")
+    started = time.process_time()
+    replica = GraphReplica(InProcessBus("late", network), KnowledgeGraph(), "big")
+    assert replica.wait_synced(30.0)
+    took = time.process_time() - started
+    replica.close()
+    publisher.close()
+    return took
+
+
+def _graph_build_s() -> float:
+    started = time.process_time()
+    _big_graph()
+    return time.process_time() - started
+
+
+def _cpu_rows(quick: bool) -> list[dict]:
+    from cogarch.transport import wire_json
+
+    n = 5000 if quick else 20000
+    have_orjson = wire_json.orjson is not None
+    codecs = {"orjson": wire_json.orjson, "json module": None} if have_orjson \
+        else {"json module": None}
+    best: dict[str, float] = {}
+
+    def keep(name: str, value: float) -> None:
+        best[name] = min(best.get(name, float("inf")), value)
+
+    try:
+        for _ in range(3):
+            keep("graph", _graph_only_us(n))
+            keep("build", _graph_build_s())
+            for codec, module in codecs.items():
+                wire_json.orjson = module
+                for batched in (False, True):
+                    keep(f"{codec} {batched}", _in_process_update_us(batched, n))
+                keep(f"{codec} late", _in_process_late_join_s())
+    finally:
+        wire_json.orjson = codecs.get("orjson")
+    chosen = "orjson" if have_orjson else "json module"
+    rows = [{
+        "benchmark": f"CPU per replicated update, owner + follower, in-process bus, ticks of "
+                     f"{TICK} as one message, {chosen}",
+        "measured": best[f"{chosen} True"], "unit": "us", "target": "<= 50 us (20,000/s, both sides on one core)",
+        "passed": best[f"{chosen} True"] <= 50,
+        "reference": "; ".join(f"{codec}: {best[f'{codec} False']:.1f} us one message each, "
+                               f"{best[f'{codec} True']:.1f} us batched" for codec in codecs)
+                     + f"; the graph work alone (both graphs) {best['graph']:.1f} us"}]
+    rows.append({
+        "benchmark": f"CPU of a late join, 50,000 nodes, in-process bus, {chosen}",
+        "measured": best[f"{chosen} late"], "unit": "s", "target": "<= 1 s",
+        "passed": best[f"{chosen} late"] <= 1.0,
+        "reference": "; ".join(f"{codec} {best[f'{codec} late']:.2f} s" for codec in codecs)
+                     + f"; building the 50,000 nodes alone {best['build']:.2f} s"})
     return rows
 
 
@@ -300,6 +471,36 @@ def run(quick: bool = False) -> list[dict]:
                          f"{r['burst_n']} dropped under congestion (recovered by resync); CPU "
                          f"per update: owner {owner_us:.0f} us, replica {replica_us:.0f} us "
                          f"(= {1e6 / max(owner_us, replica_us):.0f}/s on one free core)"})
+        raw_count, raw_last = r["raw_burst"]
+        raw_rate = raw_count / max(1e-9, (raw_last - r["raw_started_ns"]) / 1e9)
+        raw_us = r["raw_cpu"] / r["burst_n"] * 1e6
+        rows[-1]["reference"] += (f"; raw zenoh puts of {r['size']} B: {raw_rate:.0f}/s received "
+                                  f"({raw_count} of {r['burst_n']}), owner CPU {raw_us:.0f} us"
+                                  f" per put")
+        batched = r["counts"].get("batched", 0)
+        b_last = r["last_ns"].get("batched", r["batched_ns"])
+        b_rate = batched / max(1e-9, (b_last - r["batched_ns"]) / 1e9)
+        b_owner_us = r["batched_owner_cpu"] / r["burst_n"] * 1e6
+        b_first, b_last_cpu = r["cpu"].get("batched", [0.0, 0.0])
+        b_replica_us = (b_last_cpu - b_first) / max(1, batched - 1) * 1e6
+        rows.append({
+            "benchmark": f"graph updates replicated per second, ticks of {TICK} as one message "
+                         f"(burst of 20,000), {label}",
+            "measured": b_rate, "unit": "updates/s", "target": ">= 20000 updates/s",
+            "passed": b_rate >= 20_000 and batched == r["burst_n"],
+            "reference": f"{r['burst_n'] - batched} of {r['burst_n']} lost; CPU per update: "
+                         f"owner {b_owner_us:.0f} us, replica {b_replica_us:.0f} us (unbatched "
+                         f"above: {owner_us:.0f} / {replica_us:.0f} us; a raw put {raw_us:.0f} "
+                         f"us); raw zenoh {raw_rate:.0f} puts/s"})
+        b_sustained = r["counts"].get("batched_sustained", 0)
+        b_lost = r["sustained_n"] - b_sustained
+        rows.append({
+            "benchmark": f"updates lost at a sustained 10,000/s in ticks of {TICK}, {label}",
+            "measured": b_lost, "unit": "updates", "target": "0 (at >= 9,500/s achieved)",
+            "passed": b_lost == 0 and r["batched_sustained_rate"] >= 9_500,
+            "reference": f"owner kept up {r['batched_sustained_rate']:.0f}/s; latency median "
+                         f"{_quantile(r['latencies_ns'].get('batched_sustained', [0]), 0.5):.3f}"
+                         f" ms (the first update of a tick waits for its end)"})
         late = r["late"]
         rows.append({
             "benchmark": f"late joiner in sync with a 50,000-node graph, {label}",
@@ -308,13 +509,16 @@ def run(quick: bool = False) -> list[dict]:
             "reference": f"{late['nodes']} nodes; CPU {late['cpu_s']:.2f} s in the joiner; "
                          f"{late['with_session_s']:.2f} s including opening the session and "
                          f"connecting"})
+    rows += _cpu_rows(quick)
     enc = {row["encoding"]: row for row in _encodings()}
+    chosen = "orjson" if "orjson" in enc else "json module"
     rows.append({
-        "benchmark": "graph delta encode+decode, JSON (chosen) vs msgpack",
-        "measured": enc["json"]["us"], "unit": "us/delta", "target": "reference",
+        "benchmark": f"graph delta encode+decode CPU, JSON by {chosen} (chosen) vs msgpack",
+        "measured": enc[chosen]["us"], "unit": "us/delta", "target": "reference",
         "passed": True,
-        "reference": f"msgpack {enc['msgpack']['us']:.2f} us/delta; bytes JSON "
-                     f"{enc['json']['bytes']} vs msgpack {enc['msgpack']['bytes']}"})
+        "reference": "; ".join(f"{name} {row['us']:.2f} us/delta" for name, row in enc.items()
+                               if name != chosen)
+                     + f"; bytes JSON {enc[chosen]['bytes']} vs msgpack {enc['msgpack']['bytes']}"})
     return rows
 
 
