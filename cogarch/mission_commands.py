@@ -40,16 +40,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     from cogarch.ros.options import add_ros_arguments
 
     add_ros_arguments(parser)
+    from cogarch.ros.robot_link import add_adapter_arguments
+
+    # --adapter, not --robot: here --robot is the robot's instance name in the knowledge base.
+    add_adapter_arguments(parser)
     parser.set_defaults(handler=_run)
 
 
 def _run(args: argparse.Namespace) -> int:
     from cogarch.mission_runner import main_mission
     from cogarch.ros.options import ros_options
+    from cogarch.ros.robot_link import robot_link
     from cogarch.user_files import check_output_folder
 
     if args.out:
         check_output_folder(args.out)  # before the run, not after it
     return main_mission(args.mission, args.scenario, args.seed, args.out, args.time_limit,
                         args.robot, args.problem, args.quiet, navigation=args.navigation,
-                        max_replans=args.max_replans, gif=args.gif, ros=ros_options(args))
+                        max_replans=args.max_replans, gif=args.gif, ros=ros_options(args),
+                        link=robot_link(args))

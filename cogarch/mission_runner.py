@@ -174,11 +174,12 @@ def start_waypoint(scenario: Any) -> str:
     return best
 
 
-def navigation_config(mission: Any, world: Any, navigation: str | Path | None = None) -> Any:
+def navigation_config(mission: Any, world: Any, navigation: str | Path | None = None,
+                      radius: float | None = None) -> Any:
     """The navigation parameters of a run: ``navigation`` (a Nav2-style YAML file, as the
     elevator challenge's navigation.yaml) over the defaults, else the mission's
-    ``navigation:``, else the defaults; ``robot_radius`` is the simulated robot's unless the
-    parameters set it.
+    ``navigation:``, else the defaults; ``robot_radius`` is the simulated robot's (``radius``
+    when there is no world: a ROS robot) unless the parameters set it.
 
     Raises:
         ConfigError: a bad parameter file (file, line, key).
@@ -192,7 +193,7 @@ def navigation_config(mission: Any, world: Any, navigation: str | Path | None = 
     else:
         config = default_config()
     if "robot_radius" not in config.lines:
-        config.data["robot_radius"] = world.robot.radius
+        config.data["robot_radius"] = world.robot.radius if world is not None else radius
     return config
 
 
@@ -212,8 +213,8 @@ def _goal_line(problem: str | Path) -> int | None:
 
 def build_tiers(mission: Any, scenario_path: str | Path, seed: int | None = None,
                 robot: str = DEFAULT_ROBOT, problem: str | Path | None = None,
-                max_replans: int = 5, navigation: str | Path | None = None
-                ) -> tuple[Any, Any, Any]:
+                max_replans: int = 5, navigation: str | Path | None = None,
+                link: Any = None) -> tuple[Any, Any, Any]:
     """Everything a mission needs on a scenario, but the mission machine itself.
 
     A simulated runtime with the navigation skill (on the world's occupancy map, with
@@ -238,6 +239,9 @@ def build_tiers(mission: Any, scenario_path: str | Path, seed: int | None = None
             sets goals, and refused when one does.
         max_replans: the executive's replans after failures.
         navigation: a navigation parameter file (over the mission's ``navigation:``).
+        link: a :class:`~cogarch.ros.robot_link.RobotLink` to drive a ROS robot instead of
+            the simulator: the scenario then gives only the waypoints and the footprint;
+            map, pose and sensing come from the robot, and the world is None.
 
     Returns:
         (runtime, world, knowledge base); the knowledge base is None for a mission without
@@ -289,19 +293,25 @@ def build_tiers(mission: Any, scenario_path: str | Path, seed: int | None = None
                 f"or the states' goals", file=str(problem), line=_goal_line(problem))
         check_goal_objects(mission, [*kb.instances(), *domain.constants])
 
-    runtime, world = make_sim_runtime(scenario, seed)
+    if link is None:
+        runtime, world = make_sim_runtime(scenario, seed)
+        occupancy_map, radius = world.occupancy_map, world.robot.radius
+    else:
+        runtime, occupancy_map = link.make_runtime(scenario)
+        world, radius = None, runtime.robot.radius
     if kb is not None:
         # The robot node (the dialogue skill speaks from it) and the waypoints, mirrored from
         # the knowledge base; robot_at shows where the robot is believed to be.
         KnowledgeGraphSync(kb, runtime.graph, types=("robot", "waypoint"),
                            predicates=("robot_at",) if "robot_at" in domain.predicates else ())
-    runtime.add(NavigationSkill(occupancy_map=world.occupancy_map,
-                                config=navigation_config(mission, world, navigation)))
+    runtime.add(NavigationSkill(occupancy_map=occupancy_map,
+                                config=navigation_config(mission, world, navigation, radius)))
     runtime.add(PeopleDetectorSkill())
     runtime.add(DialogueSkill())
     symbols = kb.objects_of("person") if kb is not None and "person" in domain.types else ()
-    runtime.add(PersonIdentities(world, symbols=symbols))
-    runtime.activate("person_identities")
+    if world is not None:  # ground truth: who is who (a ROS robot has no such oracle)
+        runtime.add(PersonIdentities(world, symbols=symbols))
+        runtime.activate("person_identities")
     create_action_components(runtime, mission)
     check_implementations(mission, lambda name: name in runtime.components
                           or name in runtime.registry)
@@ -313,8 +323,8 @@ def build_tiers(mission: Any, scenario_path: str | Path, seed: int | None = None
 def build_mission_runtime(mission_path: str | Path, scenario_path: str | Path,
                           seed: int | None = None, robot: str = DEFAULT_ROBOT,
                           problem: str | Path | None = None, echo: TextIO | None = None,
-                          max_replans: int = 5, navigation: str | Path | None = None
-                          ) -> tuple[Any, Any, Any, Any]:
+                          max_replans: int = 5, navigation: str | Path | None = None,
+                          link: Any = None) -> tuple[Any, Any, Any, Any]:
     """:func:`build_tiers` plus the mission machine; returns (runtime, world, machine, kb).
 
     The components' log lines (``self.log.info(...)``) go into the mission's event log, so
@@ -332,7 +342,7 @@ def build_mission_runtime(mission_path: str | Path, scenario_path: str | Path,
 
     mission = load_mission(mission_path)
     runtime, world, kb = build_tiers(mission, scenario_path, seed, robot, problem, max_replans,
-                                     navigation)
+                                     navigation, link)
     machine = MissionMachine(mission, knowledge_base=kb, echo=echo)
     runtime.add(machine)
     runtime.subscribe_log(lambda line: machine.log.record(
@@ -391,7 +401,7 @@ def run_mission_on_scenario(mission_path: str | Path, scenario_path: str | Path,
                             problem: str | Path | None = None, echo: TextIO | None = None,
                             max_replans: int = 5, figures: bool = True,
                             navigation: str | Path | None = None,
-                            gif: bool = False, ros: Any = None) -> MissionRun:
+                            gif: bool = False, ros: Any = None, link: Any = None) -> MissionRun:
     """Run a mission on a scenario until it ends or ``time_limit`` simulated seconds pass.
 
     Args:
@@ -401,6 +411,8 @@ def run_mission_on_scenario(mission_path: str | Path, scenario_path: str | Path,
         figures: draw the pictures into ``out``.
         gif: also write ``run.gif`` (an animation of the run) into ``out``.
         ros: a :class:`cogarch.ros.session.RosOptions` (record, live, realtime), or None.
+        link: drive a ROS robot (:func:`build_tiers`); the run's ground-truth outputs
+            (metrics.json, the pictures) are then the robot's business, not written here.
         (the others as in :func:`build_mission_runtime`)
 
     Raises:
@@ -410,8 +422,14 @@ def run_mission_on_scenario(mission_path: str | Path, scenario_path: str | Path,
         raise ConfigError(f"--max-replans must be >= 0, got {max_replans}", key="max_replans")
     runtime, world, machine, kb = build_mission_runtime(
         mission_path, scenario_path, seed, robot=robot, problem=problem, echo=echo,
-        max_replans=max_replans, navigation=navigation)
-    limit = time_limit if time_limit is not None else (world.scenario.duration or 300.0)
+        max_replans=max_replans, navigation=navigation, link=link)
+    if world is not None:
+        duration = world.scenario.duration
+    else:
+        from cogarch.sim.scenario import load_scenario
+
+        duration = load_scenario(scenario_path).duration
+    limit = time_limit if time_limit is not None else (duration or 300.0)
     if not limit > 0:
         raise ConfigError(f"the time limit must be > 0 s, got {limit}", key="time_limit")
     runtime.activate(machine.name)
@@ -423,20 +441,41 @@ def run_mission_on_scenario(mission_path: str | Path, scenario_path: str | Path,
         from cogarch.ros.session import attach
 
         ros_session = attach(runtime, ros)
+    outputs = _robot_outputs(runtime) if link is not None else None
     try:
         runtime.run(duration=limit, until=lambda: machine.finished)
     finally:
         if ros_session is not None:
             ros_session.close()
+        if link is not None:
+            runtime.robot.send_velocity(0.0, 0.0)  # the mission is over: the base stands
+            runtime.robot.close()
     if echo is not None:
         print(machine.log.timeline(), file=echo, flush=True)
     outcome = machine.outcome
     success = outcome == SUCCESS_OUTCOME
     reason = failure_reason(runtime, machine, limit)
-    run = MissionRun(outcome, success, reason, float(world.time), runtime, world, machine, kb)
+    sim_time = float(world.time) if world is not None else float(runtime.clock.now())
+    run = MissionRun(outcome, success, reason, sim_time, runtime, world, machine, kb)
     if out is not None:
         run.files = write_run(run, Path(out), figures, gif=gif)
     return run
+
+
+def _robot_outputs(runtime: Any) -> Any:
+    """On a ROS robot: publish the people, costmaps and plan to its DDS domain (for RViz)."""
+    from cogarch.ros.ros2_robot import DdsTopicSink
+    from cogarch.ros.run_topics import RunPublisher
+
+    robot = runtime.robot
+    if not hasattr(robot, "node"):
+        return None
+    publisher = RunPublisher([DdsTopicSink(robot.node, robot.topics)],
+                             only=("/people", "/people/poses", "/global_costmap/costmap",
+                                   "/local_costmap/costmap", "/plan"))
+    runtime.add(publisher)
+    runtime.activate(publisher.name)
+    return publisher
 
 
 def run_metrics(run: MissionRun) -> dict[str, Any]:
@@ -474,20 +513,29 @@ def write_run(run: MissionRun, out: Path, figures: bool = True,
         dialogue.write_transcript(files["transcript"])
     else:
         files["transcript"].write_text("")
-    robot = run.world.robot
     identities = run.runtime.components.get("person_identities")
+    if run.world is not None:
+        robot = run.world.robot
+        pose, collisions = (robot.x, robot.y, robot.yaw), run.world.collisions
+    else:  # a ROS robot: where it believes it is; contacts are the robot's to report
+        base = run.runtime.robot.base_frame
+        pose, collisions = run.runtime.graph.lookup_transform("map", base).to_2d(), None
     summary = {"mission": run.machine.mission.name, "outcome": run.outcome,
                "success": run.success, "reason": run.reason,
                "sim_time_s": round(run.sim_time, 3),
-               "robot_pose": [round(robot.x, 3), round(robot.y, 3), round(robot.yaw, 3)],
-               "collisions": run.world.collisions,
+               "robot_pose": [round(float(v), 3) for v in pose],
+               "collisions": collisions,
                "people": dict(sorted(identities.bindings.items())) if identities else {}}
     files["summary"].write_text(json.dumps(summary, indent=2))
-    metrics = run_metrics(run)
-    files["metrics"].write_text(json.dumps(
-        {"mission": run.machine.mission.name, "scenario": run.world.scenario.name,
-         "seed": run.world.seed, "reached": run.success, "reason": run.reason,
-         "sim_time": round(run.sim_time, 3), "metrics": metrics}, indent=1))
+    if run.world is None:
+        del files["metrics"]  # the social metrics need the ground truth of the world
+        figures = gif = False
+    metrics = run_metrics(run) if run.world is not None else None
+    if metrics is not None:
+        files["metrics"].write_text(json.dumps(
+            {"mission": run.machine.mission.name, "scenario": run.world.scenario.name,
+             "seed": run.world.seed, "reached": run.success, "reason": run.reason,
+             "sim_time": round(run.sim_time, 3), "metrics": metrics}, indent=1))
     executive = run.runtime.components.get("executive")
     if executive is not None:
         files["trace"] = out / "trace.json"
@@ -508,7 +556,7 @@ def write_run(run: MissionRun, out: Path, figures: bool = True,
 def main_mission(mission: str, scenario: str, seed: int | None, out: str | None,
                  time_limit: float | None, robot: str, problem: str | None,
                  quiet: bool, navigation: str | None = None, max_replans: int = 5,
-                 gif: bool = False, ros: Any = None) -> int:
+                 gif: bool = False, ros: Any = None, link: Any = None) -> int:
     """The ``cogarch mission`` command's body: exit 0 on success, 1 otherwise."""
     from cogarch.errors import ConfigError as _ConfigError
 
@@ -519,8 +567,9 @@ def main_mission(mission: str, scenario: str, seed: int | None, out: str | None,
     run = run_mission_on_scenario(mission, scenario, seed, time_limit=time_limit, out=out,
                                   robot=robot, problem=problem, echo=echo,
                                   max_replans=max_replans, navigation=navigation, gif=gif,
-                                  ros=ros)
-    print(f"outcome: {run.outcome or 'none'} after {run.sim_time:.1f} s simulated"
+                                  ros=ros, link=link)
+    print(f"outcome: {run.outcome or 'none'} after {run.sim_time:.1f} s "
+          + ("simulated" if link is None else f"on the {link.kind} robot")
           + (f" ({run.reason})" if run.reason else "")
           + (f"; files in {out}" if out else ""))
     return 0 if run.success else 1

@@ -72,6 +72,20 @@ def register_sim(subparsers: argparse._SubParsersAction) -> None:
     from cogarch.ros.options import add_ros_arguments
 
     add_ros_arguments(parser)
+    serve = parser.add_argument_group(
+        "serve the simulator as a ROS robot instead of driving it (docs/ros2.md)")
+    serve.add_argument("--ros2", action="store_true",
+                       help="serve the scenario's robot on DDS with ROS 2 topics (scan, odom, "
+                            "tf, map, clock; obeys cmd_vel) until --time-limit or Ctrl-C")
+    serve.add_argument("--ros1", action="store_true",
+                       help="the same through rospy to a ROS 1 master ($ROS_MASTER_URI)")
+    serve.add_argument("--namespace", default="", metavar="NS", help="the robot's ROS namespace")
+    serve.add_argument("--domain-id", type=int, default=None, metavar="N",
+                       help="the ROS 2 domain id (default: $ROS_DOMAIN_ID, else 0)")
+    serve.add_argument("--rate", type=float, default=1.0, metavar="X",
+                       help="simulated seconds per wall second (default 1: real time)")
+    serve.add_argument("--loopback", action="store_true",
+                       help="keep DDS on 127.0.0.1 (the mission runs on this machine)")
     parser.set_defaults(handler=_run_sim)
 
 
@@ -304,6 +318,8 @@ def plot_experiment(experiment: dict[str, Any], path: Path) -> Path:
 
 
 def _run_sim(args: argparse.Namespace) -> int:
+    if args.ros2 or args.ros1:
+        return _serve_sim(args)
     import numpy as np
 
     from cogarch.errors import ConfigError
@@ -377,6 +393,26 @@ def _run_sim(args: argparse.Namespace) -> int:
     for path in files:
         print(f"wrote {path}")
     return 0 if outcome.reached else 1
+
+
+def _serve_sim(args: argparse.Namespace) -> int:
+    from cogarch.errors import ConfigError
+
+    if args.ros2 and args.ros1:
+        raise ConfigError("give one of --ros2 and --ros1", key="--ros2")
+    if args.time_limit is not None and not args.time_limit > 0:
+        raise ConfigError(f"expected a positive time limit, got {args.time_limit}",
+                          key="--time-limit")
+    common = dict(seed=args.seed, namespace=args.namespace, rate=args.rate,
+                  duration=args.time_limit)
+    if args.ros1:
+        from cogarch.ros.ros1_robot import main_serve_ros1
+
+        return main_serve_ros1(args.scenario, **common)
+    from cogarch.ros.sim_server import main_serve
+
+    return main_serve(args.scenario, domain_id=args.domain_id, loopback=args.loopback,
+                      out=args.out if args.out != "out/sim" else None, **common)
 
 
 def _nearest_mark(person: Any, outcome: Any) -> Any:

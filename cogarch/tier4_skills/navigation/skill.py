@@ -326,6 +326,11 @@ class NavigationSkill(Component):
             self._update_costmaps(pose, now)
         if self.status is not NavigationStatus.ACTIVE or self.goal is None:
             return
+        stale = getattr(self._runtime.robot, "sensing_stale", None)  # a real robot's watchdog
+        reason = stale() if stale is not None else None
+        if reason:
+            self._finish_failed(reason)  # stops the base; the executive replans or reports
+            return
         if pose is None:
             self._finish_failed(f"no robot pose: the graph has no transform map -> "
                                 f"{self.base_frame}")

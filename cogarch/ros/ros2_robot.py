@@ -1,0 +1,377 @@
+"""A real ROS 2 robot behind the RobotAdapter interface, over DDS (no ROS installation needed).
+
+:class:`Ros2Robot` subscribes to the robot's topics and publishes the commands, with ROS 2's
+names, types and QoS (:mod:`cogarch.ros.dds`); :class:`Ros2RobotComponent` takes what arrived
+once per tick on the runtime's thread (no callbacks racing the components) and keeps the
+knowledge graph's transform arcs up to date from ``/tf`` and ``/tf_static`` (and from ``/odom``
+when no transform gives ``odom -> base_link``). It also publishes what the robot sees and plans
+for ROS tools: the people (MarkerArray and PoseArray), both costmaps and the global plan
+(through the bag recorder's :class:`~cogarch.ros.run_topics.RunPublisher`).
+
+Topics, all settings (:class:`RobotTopics`), relative names resolve in the namespace:
+
+====================  ===========================  ==================  =========
+topic                 type                         QoS                 direction
+====================  ===========================  ==================  =========
+scan                  sensor_msgs/LaserScan        sensor data         in
+odom                  nav_msgs/Odometry            sensor data         in
+/tf, /tf_static       tf2_msgs/TFMessage           tf / latched        in
+map                   nav_msgs/OccupancyGrid       latched             in
+camera image, depth   sensor_msgs/Image            sensor data         in
+camera_info           sensor_msgs/CameraInfo       sensor data         in
+heard                 std_msgs/String              default             in
+cmd_vel               geometry_msgs/Twist          default (reliable)  out
+say                   std_msgs/String              default             out
+people, people/poses  MarkerArray, PoseArray       default             out
+costmaps, plan        OccupancyGrid, Path          latched / default   out
+====================  ===========================  ==================  =========
+
+(``/tf`` and ``/tf_static`` are absolute, as tf2 keeps them outside a robot's namespace
+unless remapped.) Sensor readers are best effort, which matches reliable publishers too.
+
+A robot that stops publishing is noticed: :meth:`Ros2Robot.sensing_stale` names the topic
+that has been silent for longer than ``sensor_timeout`` (wall seconds), and the navigation
+skill then stops the base and fails its goal with that reason.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from dataclasses import dataclass, fields, replace
+from typing import Any
+
+import numpy as np
+
+from cogarch.components import Component
+from cogarch.observations import PersonObservation
+from cogarch.robot import LaserScan, Utterance
+from cogarch.ros import conversions as conv
+from cogarch.ros.messages import RosError, TYPES, decode, seconds, string
+
+#: Seconds without a scan or odometry after which the robot counts as silent.
+DEFAULT_SENSOR_TIMEOUT = 1.0
+
+
+@dataclass(frozen=True)
+class RobotTopics:
+    """The ROS topic names the adapter uses (remap by changing them)."""
+
+    scan: str = "scan"
+    odom: str = "odom"
+    tf: str = "/tf"
+    tf_static: str = "/tf_static"
+    map: str = "map"
+    image: str = "camera/image_raw"
+    depth: str = "camera/depth/image_raw"
+    camera_info: str = "camera/camera_info"
+    cmd_vel: str = "cmd_vel"
+    say: str = "say"
+    heard: str = "heard"
+    people: str = "people"
+    people_poses: str = "people/poses"
+    global_costmap: str = "global_costmap/costmap"
+    local_costmap: str = "local_costmap/costmap"
+    plan: str = "plan"
+
+    def with_overrides(self, overrides: dict[str, str]) -> RobotTopics:
+        """These topics with some renamed (``{"scan": "/base_scan"}``).
+
+        Raises:
+            RosError: a key that is not a topic setting.
+        """
+        known = [f.name for f in fields(self)]
+        for key in overrides:
+            if key not in known:
+                raise RosError(f"unknown robot topic setting '{key}' (known: {', '.join(known)})")
+        return replace(self, **overrides)
+
+
+class Ros2Robot:
+    """A RobotAdapter for a ROS 2 robot reached over DDS.
+
+    Args:
+        node: the DDS node (domain, namespace) of this process.
+        topics: the topic names.
+        base_frame: the robot's base frame (REP 105 ``base_link``).
+        radius: the robot's footprint radius (m), for navigation.
+        sensor_timeout: wall seconds of silence on scan or odometry that make
+            :meth:`sensing_stale` report.
+        people_sensor: turns camera frames into people (a
+            :class:`~cogarch.tier4_skills.people.camera_sensor.CameraPeopleSensor`); without
+            it, image topics are not subscribed and no people are seen.
+    """
+
+    def __init__(self, node: Any, topics: RobotTopics | None = None, *,
+                 base_frame: str = "base_link", radius: float = 0.27,
+                 sensor_timeout: float = DEFAULT_SENSOR_TIMEOUT,
+                 people_sensor: Any = None) -> None:
+        self.node = node
+        self.topics = topics or RobotTopics()
+        self.base_frame = base_frame
+        self.radius = float(radius)
+        self.sensor_timeout = float(sensor_timeout)
+        self.people_sensor = people_sensor
+        t = self.topics
+        self._readers = {
+            "scan": node.reader(t.scan, "sensor_msgs/msg/LaserScan", "sensor_data"),
+            "odom": node.reader(t.odom, "nav_msgs/msg/Odometry", "sensor_data"),
+            "tf": node.reader(t.tf, "tf2_msgs/msg/TFMessage", "tf"),
+            "tf_static": node.reader(t.tf_static, "tf2_msgs/msg/TFMessage", "latched"),
+            "map": node.reader(t.map, "nav_msgs/msg/OccupancyGrid", "latched"),
+            "heard": node.reader(t.heard, "std_msgs/msg/String", "default"),
+        }
+        if people_sensor is not None:
+            self._readers.update(
+                image=node.reader(t.image, "sensor_msgs/msg/Image", "sensor_data"),
+                depth=node.reader(t.depth, "sensor_msgs/msg/Image", "sensor_data"),
+                camera_info=node.reader(t.camera_info, "sensor_msgs/msg/CameraInfo",
+                                        "sensor_data"))
+        self._cmd_vel = node.writer(t.cmd_vel, "geometry_msgs/msg/Twist", "default")
+        self._say = node.writer(t.say, "std_msgs/msg/String", "default")
+        self._lock = threading.Lock()
+        self._scan: LaserScan | None = None
+        self._odom: tuple[tuple[float, float, float], float, float] | None = None
+        self._transforms: list[tuple[str, str, Any]] = []
+        self._static: dict[tuple[str, str], Any] = {}
+        self._map_msg: Any = None
+        self._heard: list[Utterance] = []
+        self._depth: np.ndarray | None = None
+        self._started = time.monotonic()
+        self.commands_sent = 0
+
+    # ------------------------------------------------------------------ RobotAdapter
+    def send_velocity(self, linear: float, angular: float) -> None:
+        if not (math.isfinite(linear) and math.isfinite(angular)):
+            raise ValueError(f"velocity command must be finite, got ({linear}, {angular})")
+        self._cmd_vel.write(conv.twist_msg(linear, angular))
+        self.commands_sent += 1
+
+    def laser_scan(self) -> LaserScan | None:
+        return self._scan
+
+    def people_observations(self) -> list[PersonObservation]:
+        if self.people_sensor is None:
+            return []
+        return self.people_sensor.people_observations()
+
+    def say(self, text: str, to: str | None = None) -> None:
+        # std_msgs/String has no addressee: a text-to-speech node speaks to whoever is there.
+        self._say.write(string(text))
+
+    def heard(self) -> list[Utterance]:
+        heard, self._heard = self._heard, []
+        return heard
+
+    # ----------------------------------------------------------------------- polling
+    def poll(self, now: float) -> None:
+        """Take everything that arrived since the last call (the component calls this once
+        per tick); ``now`` stamps what has no stamp of its own (heard speech)."""
+        for key, reader in self._readers.items():
+            messages = reader.take()
+            if messages:
+                getattr(self, f"_on_{key}")(messages, now)
+
+    def _on_scan(self, messages: list[Any], now: float) -> None:
+        self._scan = conv.scan_from_msg(messages[-1], t=now)
+
+    def _on_odom(self, messages: list[Any], now: float) -> None:
+        msg = messages[-1]
+        twist = msg.twist.twist
+        self._odom = (conv.odometry_from_msg(msg), float(twist.linear.x), float(twist.angular.z))
+        self._odom_frames = (msg.header.frame_id or "odom", msg.child_frame_id or self.base_frame)
+
+    def _on_tf(self, messages: list[Any], now: float) -> None:
+        for msg in messages:
+            self._transforms.extend(conv.transform_from_msg(t) for t in msg.transforms)
+
+    def _on_tf_static(self, messages: list[Any], now: float) -> None:
+        for msg in messages:
+            for t in msg.transforms:
+                parent, child, transform = conv.transform_from_msg(t)
+                self._static[(parent, child)] = transform
+
+    def _on_map(self, messages: list[Any], now: float) -> None:
+        self._map_msg = messages[-1]
+
+    def _on_heard(self, messages: list[Any], now: float) -> None:
+        self._heard.extend(Utterance("", m.data, now) for m in messages)
+
+    def _on_depth(self, messages: list[Any], now: float) -> None:
+        depth = conv.image_from_msg(messages[-1])
+        self._depth = depth.astype(np.float32) / 1000.0 if depth.dtype == np.uint16 else depth
+
+    def _on_camera_info(self, messages: list[Any], now: float) -> None:
+        self.people_sensor.intrinsics = conv.camera_intrinsics_from_msg(messages[-1])
+
+    def _on_image(self, messages: list[Any], now: float) -> None:
+        msg = messages[-1]
+        self.people_sensor.submit(conv.image_from_msg(msg), self._depth, seconds(msg.header.stamp))
+
+    def take_transforms(self) -> list[tuple[str, str, Any]]:
+        """The ``/tf`` transforms received since the last call, oldest first."""
+        out, self._transforms = self._transforms, []
+        return out
+
+    @property
+    def static_transforms(self) -> dict[tuple[str, str], Any]:
+        return dict(self._static)
+
+    @property
+    def odometry(self) -> tuple[tuple[float, float, float], float, float] | None:
+        """The latest odometry: ((x, y, yaw) in odom, forward speed, turn rate), or None."""
+        return self._odom
+
+    def occupancy_map(self, timeout: float = 10.0, source: str = "/map") -> Any:
+        """The map the robot publishes (waits up to ``timeout`` wall seconds for it).
+
+        Raises:
+            RosError: no map arrived in time.
+        """
+        deadline = time.monotonic() + timeout
+        while self._map_msg is None:
+            messages = self._readers["map"].take()
+            if messages:
+                self._map_msg = messages[-1]
+                break
+            if time.monotonic() > deadline:
+                raise RosError(f"no map on '{self._readers['map'].topic}' within {timeout:g} s "
+                               f"(DDS domain {self.node.domain_id}): is the robot's map server "
+                               "running, on this domain and namespace?")
+            time.sleep(0.05)
+        return conv.occupancy_map_from_msg(self._map_msg, source)
+
+    def wait_for_sensing(self, timeout: float = 10.0) -> None:
+        """Wait until scan and odometry have arrived once.
+
+        Raises:
+            RosError: one of them did not come within ``timeout`` wall seconds.
+        """
+        deadline = time.monotonic() + timeout
+        while self._scan is None or self._odom is None:
+            self.poll(0.0)
+            if time.monotonic() > deadline:
+                missing = [n for n, v in (("scan", self._scan), ("odom", self._odom)) if v is None]
+                raise RosError(f"no {' or '.join(missing)} from the robot within {timeout:g} s "
+                               f"(topics {', '.join(self._readers[m].topic for m in missing)}, "
+                               f"DDS domain {self.node.domain_id})")
+            time.sleep(0.02)
+
+    def sensing_stale(self) -> str | None:
+        """Why the robot's sensing cannot be trusted now (a topic silent for longer than
+        ``sensor_timeout``), or None."""
+        wall = time.monotonic()
+        for key in ("scan", "odom"):
+            arrived = self._readers[key].arrived
+            last = self._started if arrived is None else arrived
+            if wall - last > self.sensor_timeout:
+                return (f"the robot stopped publishing: nothing on '{self._readers[key].topic}' "
+                        f"for {wall - last:.1f} s (timeout {self.sensor_timeout:g} s)")
+        return None
+
+    def close(self) -> None:
+        if self.people_sensor is not None:
+            self.people_sensor.close()
+        self.node.close()
+
+
+class Ros2RobotComponent(Component):
+    """Takes the robot's topics each tick and writes the graph's frames from them.
+
+    Every ``/tf`` and ``/tf_static`` transform becomes the arc ``parent -> child``; when no
+    transform gives ``odom -> <base>``, the odometry does. On activation it adds the
+    waypoints (``map -> <name>`` arcs, as the simulator component does) and waits until
+    scan and odometry have arrived.
+
+    Args:
+        waypoints: name -> (x, y, yaw) in the map frame.
+        wait: wall seconds to wait for the robot's first scan and odometry.
+    """
+
+    name = "ros2_robot"
+    rate_hz = 20.0
+
+    def __init__(self, name: str | None = None, *,
+                 waypoints: dict[str, tuple[float, float, float]] | None = None,
+                 wait: float = 10.0, rate_hz: float | None = None) -> None:
+        super().__init__(name, rate_hz=rate_hz)
+        self.waypoints = dict(waypoints or {})
+        self.wait = wait
+        self._tf_odom = False
+
+    @property
+    def robot(self) -> Ros2Robot:
+        robot = self.runtime.robot
+        if not hasattr(robot, "poll"):
+            raise RuntimeError(f"the ros2_robot component needs a Ros2Robot, got {robot!r}")
+        return robot
+
+    def on_activate(self) -> None:
+        from cogarch.knowledge_graph.transforms import Transform
+
+        for name, (x, y, yaw) in self.waypoints.items():
+            if not self.graph.has_node(name):
+                self.graph.add_node(name, "waypoint")
+            self.graph.set_transform("map", name, Transform.from_2d(x, y, yaw), self.now)
+        self.robot.wait_for_sensing(self.wait)
+        self.step()
+
+    def step(self) -> None:
+        from cogarch.knowledge_graph.transforms import Transform
+
+        robot = self.robot
+        now = self.now
+        robot.poll(now)
+        base = robot.base_frame
+        for (parent, child), transform in robot.static_transforms.items():
+            self.graph.set_transform(parent, child, transform, now)
+        for parent, child, transform in robot.take_transforms():
+            if child == base and parent == "odom":
+                self._tf_odom = True
+            self.graph.set_transform(parent, child, transform, now)
+        odom = robot.odometry
+        if odom is not None and not self._tf_odom:
+            self.graph.set_transform("odom", base, Transform.from_2d(*odom[0]), now)
+        if self.graph.parent_frame("odom") is None:
+            # A robot without a localiser: its odometry frame is the map (no correction).
+            self.graph.set_transform("map", "odom", Transform.identity(), now)
+
+
+class DdsTopicSink:
+    """A :class:`~cogarch.ros.run_topics.TopicSink` that publishes some of a run's topics to
+    DDS: what the robot sees and plans (people, costmaps, plan), for RViz or ``ros2 topic
+    echo``. The robot's own topics (scan, tf, odometry, map, cmd_vel) are not echoed back.
+
+    Args:
+        node: the DDS node.
+        topics: the robot's topic names (where the outputs go).
+    """
+
+    def __init__(self, node: Any, topics: RobotTopics) -> None:
+        self.node = node
+        self._names = {"/people": (topics.people, "default"),
+                       "/people/poses": (topics.people_poses, "default"),
+                       "/global_costmap/costmap": (topics.global_costmap, "latched"),
+                       "/local_costmap/costmap": (topics.local_costmap, "latched"),
+                       "/plan": (topics.plan, "default")}
+        self._writers: dict[str, Any] = {}
+        self._types: dict[str, str] = {}
+
+    def add_topic(self, topic: Any) -> None:
+        if topic.name in self._names and topic.name not in self._writers:
+            name, qos = self._names[topic.name]
+            self._writers[topic.name] = self.node.writer(name, topic.type, qos)
+            self._types[topic.name] = topic.type
+
+    def write(self, topic: str, data: bytes, t: float) -> None:
+        writer = self._writers.get(topic)
+        if writer is not None:
+            writer.write(decode(data, self._types[topic]))
+
+    def close(self) -> None:
+        pass
+
+
+__all__ = ["RobotTopics", "Ros2Robot", "Ros2RobotComponent", "DdsTopicSink",
+           "DEFAULT_SENSOR_TIMEOUT"]

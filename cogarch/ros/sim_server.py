@@ -1,0 +1,200 @@
+"""The simulator served as a ROS 2 robot over DDS (what Gazebo's ROS bridge does for Gazebo).
+
+:class:`SimRobotServer` steps a :class:`~cogarch.sim.world.World` at ``rate`` times real time
+and, every step, obeys the latest ``cmd_vel``, publishes ``scan``, ``odom``, ``/tf``
+(``map -> odom`` and ``odom -> base_link``) and ``/clock`` (rosgraph_msgs/Clock, simulated time,
+for ``use_sim_time``), and at the start the latched ``map``. What is said on ``say`` goes
+to the world's people; what they say comes out on ``heard``. Names, types and QoS are the
+robot adapter's (:class:`~cogarch.ros.ros2_robot.RobotTopics`), so ``cogarch mission
+--adapter ros2`` drives it exactly as it would drive a real robot.
+
+The simulator renders no camera images, so no image topics are served: people are not seen
+over this link (the mission side's people skill sees nobody). See docs/ros2.md.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass
+from typing import Any
+
+from cogarch.knowledge_graph.transforms import Transform
+from cogarch.ros import conversions as conv
+from cogarch.ros.messages import TYPES, stamp
+from cogarch.ros.ros2_robot import RobotTopics
+
+
+@dataclass
+class ServeResult:
+    """What a served run did: simulated and wall seconds, steps, commands obeyed, the robot's
+    final true pose and its collisions."""
+
+    sim_time: float
+    wall_time: float
+    steps: int
+    commands: int
+    pose: tuple[float, float, float]
+    collisions: int
+    late_steps: int
+
+
+class SimRobotServer:
+    """Serves one simulated world's robot on DDS.
+
+    Args:
+        world: the world (its scenario's ``simulation.rate_hz`` is the step rate).
+        node: the DDS node (domain, namespace).
+        topics: topic names (the adapter's defaults).
+        rate: simulated seconds per wall second (1: real time).
+        base_frame: the robot's base frame.
+    """
+
+    def __init__(self, world: Any, node: Any, topics: RobotTopics | None = None, *,
+                 rate: float = 1.0, base_frame: str = "base_link") -> None:
+        if not (math.isfinite(rate) and rate > 0):
+            from cogarch.errors import ConfigError
+
+            raise ConfigError(f"expected a rate > 0 (simulated seconds per wall second), "
+                              f"got {rate}", key="--rate")
+        self.world = world
+        self.node = node
+        self.topics = topics or RobotTopics()
+        self.rate = float(rate)
+        self.base_frame = base_frame
+        t = self.topics
+        self._scan = node.writer(t.scan, "sensor_msgs/msg/LaserScan", "sensor_data")
+        self._odom = node.writer(t.odom, "nav_msgs/msg/Odometry", "sensor_data")
+        self._tf = node.writer(t.tf, "tf2_msgs/msg/TFMessage", "tf")
+        self._map = node.writer(t.map, "nav_msgs/msg/OccupancyGrid", "latched")
+        self._clock = node.writer("/clock", "rosgraph_msgs/msg/Clock", "default")
+        self._heard = node.writer(t.heard, "std_msgs/msg/String", "default")
+        self._cmd_vel = node.reader(t.cmd_vel, "geometry_msgs/msg/Twist", "default")
+        self._say = node.reader(t.say, "std_msgs/msg/String", "default")
+        self.commands = 0
+        self.steps = 0
+        self.late_steps = 0
+        self.last_command_wall: float | None = None
+        self._t0 = world.time
+        self._dt = 1.0 / world.scenario.rate_hz
+
+    def publish_map(self) -> None:
+        self._map.write(conv.occupancy_grid_msg(self.world.occupancy_map, self.world.time))
+
+    def step(self) -> None:
+        """Obey the commands that arrived, advance one step, publish the sensing."""
+        world = self.world
+        twists = self._cmd_vel.take()
+        if twists:
+            last = twists[-1]
+            world.robot.command(float(last.linear.x), float(last.angular.z))
+            self.commands += len(twists)
+            self.last_command_wall = time.perf_counter()
+        for said in self._say.take():
+            world.say(said.data)
+        self.steps += 1
+        world.advance_to(self._t0 + self.steps * self._dt)  # no rounding piles up
+        self.publish()
+
+    def publish(self) -> None:
+        world = self.world
+        now = world.time
+        robot = world.robot
+        self._clock.write(_clock_msg(now))
+        scan = world.laser_scan()
+        if scan is not None:
+            self._scan.write(conv.scan_msg(scan))
+        odom_base = Transform.from_2d(*robot.odom_pose)
+        map_odom = Transform.from_2d(robot.x, robot.y, robot.yaw) * odom_base.inverse()
+        self._tf.write(conv.tf_message([
+            conv.transform_stamped("map", "odom", map_odom, now),
+            conv.transform_stamped("odom", self.base_frame, odom_base, now)]))
+        self._odom.write(conv.odometry_msg(now, robot.odom_pose, robot.v, robot.w,
+                                           child=self.base_frame))
+        for utterance in world.heard():
+            self._heard.write(TYPES.String(data=utterance.text))
+
+    def serve(self, duration: float | None = None, until: Any = None,
+              echo: Any = None) -> ServeResult:
+        """Step until ``duration`` simulated seconds pass (None: until interrupted) or
+        ``until()`` is true, paced to ``rate`` times real time (a step that takes longer
+        than its share is counted in ``late_steps``, never skipped: the world stays
+        deterministic in its steps, not in when commands arrive)."""
+        world = self.world
+        dt = 1.0 / world.scenario.rate_hz
+        self.publish_map()
+        self.publish()
+        start_sim, start_wall = world.time, time.perf_counter()
+        end = None if duration is None else start_sim + duration
+        try:
+            while end is None or world.time < end - 1e-9:
+                if until is not None and until():
+                    break
+                self.step()
+                due = start_wall + (world.time - start_sim) / self.rate
+                delay = due - time.perf_counter()
+                if delay > 0:
+                    time.sleep(delay)
+                elif delay < -dt / self.rate:
+                    self.late_steps += 1
+        except KeyboardInterrupt:
+            if echo is not None:
+                print("interrupted", file=echo)
+        robot = world.robot
+        return ServeResult(world.time - start_sim, time.perf_counter() - start_wall,
+                           self.steps, self.commands, (robot.x, robot.y, robot.yaw),
+                           world.collisions, self.late_steps)
+
+
+def _clock_msg(t: float) -> Any:
+    from cogarch.ros.messages import typestore
+
+    return typestore().types["rosgraph_msgs/msg/Clock"](clock=stamp(t))
+
+
+def main_serve(scenario: str, *, seed: int | None, domain_id: int | None, namespace: str,
+               rate: float, duration: float | None, loopback: bool = False,
+               out: str | None = None) -> int:
+    """``cogarch sim SCENARIO --ros2``: serve until ``duration`` or Ctrl-C; exit 0."""
+    import json
+    from pathlib import Path
+
+    from cogarch.ros.dds import DdsNode, check_domain_id, default_domain_id
+    from cogarch.sim.scenario import load_scenario
+    from cogarch.sim.world import World
+
+    domain = default_domain_id() if domain_id is None else check_domain_id(domain_id)
+    world = World.from_scenario(load_scenario(scenario), seed)
+    node = DdsNode(domain, namespace, loopback=loopback)
+    server = SimRobotServer(world, node, rate=rate)
+    print(f"cogarch sim: serving '{world.scenario.name}' as a ROS 2 robot on DDS domain "
+          f"{domain}{f', namespace {namespace}' if namespace else ''} at {rate:g}x real time "
+          f"(sensing on {server._scan.topic}, {server._odom.topic}, {server._tf.topic}, "
+          f"{server._map.topic}; commands on {server._cmd_vel.topic})",
+          file=sys.stderr, flush=True)
+    import signal
+
+    def stop(_signum: int, _frame: Any) -> None:
+        raise KeyboardInterrupt  # SIGTERM (a test, a process manager) stops as Ctrl-C does
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        result = server.serve(duration, echo=sys.stderr)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        node.close()
+    x, y, yaw = result.pose
+    print(f"served {result.sim_time:.1f} s simulated in {result.wall_time:.1f} s wall, "
+          f"{result.commands} velocity commands, robot at ({x:.2f}, {y:.2f}, {yaw:.2f}), "
+          f"{result.collisions} collisions, {result.late_steps} late steps", flush=True)
+    if out is not None:
+        folder = Path(out)
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "served.json").write_text(json.dumps({
+            "scenario": world.scenario.name, "sim_time": round(result.sim_time, 3),
+            "wall_time": round(result.wall_time, 3), "steps": result.steps,
+            "commands": result.commands, "pose": [round(v, 3) for v in result.pose],
+            "collisions": result.collisions, "late_steps": result.late_steps,
+            "distance": round(world.robot.distance_travelled, 3)}, indent=1))
+    return 0
