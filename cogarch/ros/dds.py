@@ -131,8 +131,8 @@ def default_domain_id() -> int:
 def idl_type(ros_type: str) -> Any:
     """The Cyclone DDS struct of a ROS 2 message type, built from rosbags' definition.
 
-    Primitive arrays map to DDS sequences / arrays of the same primitive, ``uint8[]`` to an
-    octet sequence (Python ``bytes``), nested messages to their own struct: the CDR layout
+    Primitive arrays map to DDS sequences / arrays of the same primitive (``uint8[N]`` to an
+    octet array, Python ``bytes``), nested messages to their own struct: the CDR layout
     rosidl generates for the type, so the bytes on the wire are a ROS 2 node's.
 
     Raises:
@@ -167,10 +167,11 @@ def _field_type(desc: tuple[Any, Any], types: Any) -> Any:
     if node == Nodetype.NAME:
         return idl_type(detail)
     sub, length = detail
-    if sub[0] == Nodetype.BASE and _BASE.get(sub[1][0], ("",))[0] == "uint8":
-        if node == Nodetype.ARRAY:
-            return types.array[types.uint8, length]  # a fixed octet array: bytes of that length
-        return bytes  # an octet sequence: CDR-identical to sequence<uint8>, and fast
+    if node == Nodetype.ARRAY and sub[0] == Nodetype.BASE \
+            and _BASE.get(sub[1][0], ("",))[0] == "uint8":
+        return types.array[types.uint8, length]  # a fixed octet array: bytes of that length
+    # (An octet *sequence* stays sequence[uint8]: the binding cannot describe a ``bytes``
+    # member in the XTypes type information it sends at discovery.)
     element = _field_type(sub, types)
     if node == Nodetype.ARRAY:
         return types.array[element, length]
@@ -201,7 +202,7 @@ def _to_dds(message: Any, ros_type: str) -> Any:
             sub = detail[0]
             if sub[0] == Nodetype.NAME:
                 values[name] = [_to_dds(v, sub[1]) for v in value]
-            elif _BASE.get(sub[1][0], ("",))[0] == "uint8":
+            elif node == Nodetype.ARRAY and _BASE.get(sub[1][0], ("",))[0] == "uint8":
                 values[name] = np.asarray(value, dtype=np.uint8).tobytes()
             elif sub[1][0] == "string":
                 values[name] = list(value)

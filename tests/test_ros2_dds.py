@@ -1,0 +1,274 @@
+"""ROS 2 over DDS: generated types give rosbags' CDR bytes, ROS 2 names and QoS, the robot
+adapter against the simulator served on DDS (loopback, a random domain per test)."""
+
+from __future__ import annotations
+
+import math
+import os
+import random
+import time
+
+import numpy as np
+import pytest
+
+pytest.importorskip("cyclonedds", reason="ROS 2 over DDS needs cyclonedds (the ros extra)")
+pytest.importorskip("rosbags", reason="ROS message types need rosbags (the ros extra)")
+
+from cogarch.errors import ConfigError  # noqa: E402
+from cogarch.robot import LaserScan  # noqa: E402
+from cogarch.ros import conversions as conv  # noqa: E402
+from cogarch.ros import dds  # noqa: E402
+from cogarch.ros.messages import TYPES, RosError, encode, pose2d, string  # noqa: E402
+
+ROOM = """
+map: {rooms: [[0, 0, 6, 3]]}
+robot: {start: [1.0, 1.5, 0.0]}
+waypoints:
+  entrance: [1.0, 1.5, 0.0]
+  desk: [4.5, 1.5, 0.0]
+"""
+
+
+def domain() -> int:
+    """A domain id of its own for each test (parallel runs do not hear each other)."""
+    return random.Random(os.getpid() * 1000 + time.monotonic_ns()).randint(1, dds.MAX_DOMAIN_ID)
+
+
+def _person(i: int) -> object:
+    class P:
+        id, x, y, yaw, mood = f"p{i}", 1.0 + i, 2.0, 0.5, ("positive", "negative")[i % 2]
+    return P()
+
+
+def messages_used() -> dict[str, object]:
+    """One message of every type the adapter and the served simulator read or write."""
+    from cogarch.knowledge_graph.transforms import Transform
+    from cogarch.ros.messages import typestore
+    from cogarch.tier4_skills.navigation.occupancy_map import OccupancyMap
+
+    scan = LaserScan(np.array([0.5, 1.25, np.inf, 3.0]), -1.5, 0.75, 0.05, 10.0, 12.5)
+    grid = OccupancyMap(np.array([[0, 100, -1], [0, 0, 50]], dtype=np.int8), 0.05,
+                        (-1.0, -2.0, 0.0), "test")
+    image = np.arange(4 * 5 * 3, dtype=np.uint8).reshape(4, 5, 3)
+    info = TYPES.CameraInfo(
+        header=conv.header(1.5, "camera"), height=4, width=5, distortion_model="plumb_bob",
+        d=np.zeros(5), k=np.arange(9, dtype=np.float64), r=np.eye(3).reshape(-1),
+        p=np.arange(12, dtype=np.float64), binning_x=0, binning_y=0,
+        roi=typestore().types["sensor_msgs/msg/RegionOfInterest"](
+            x_offset=0, y_offset=0, height=0, width=0, do_rectify=False))
+    return {
+        "sensor_msgs/msg/LaserScan": conv.scan_msg(scan),
+        "nav_msgs/msg/Odometry": conv.odometry_msg(3.25, (1.0, 2.0, 0.3), 0.2, -0.1),
+        "tf2_msgs/msg/TFMessage": conv.tf_message([
+            conv.transform_stamped("map", "odom", Transform.from_2d(1, 2, 0.1), 2.0),
+            conv.transform_stamped("odom", "base_link", Transform.from_2d(0.5, 0, 1), 2.0)]),
+        "nav_msgs/msg/OccupancyGrid": conv.occupancy_grid_msg(grid, 4.0),
+        "sensor_msgs/msg/Image": conv.image_msg(image, 5.0, "camera"),
+        "sensor_msgs/msg/Image (depth)": conv.image_msg(np.full((3, 2), 1.5, np.float32), 5.0,
+                                                        "camera"),
+        "sensor_msgs/msg/CameraInfo": info,
+        "geometry_msgs/msg/Twist": conv.twist_msg(0.25, -0.5),
+        "std_msgs/msg/String": string("hello, Ünïcode"),
+        "visualization_msgs/msg/MarkerArray": conv.people_markers([_person(0), _person(1)], 6.0),
+        "geometry_msgs/msg/PoseArray": conv.people_poses([_person(0), _person(1)], 6.0),
+        "nav_msgs/msg/Path": conv.path_msg([(0, 0), (1, 1), (2, 1)], 7.0),
+        "rosgraph_msgs/msg/Clock": typestore().types["rosgraph_msgs/msg/Clock"](
+            clock=TYPES.Time(sec=8, nanosec=5)),
+    }
+
+
+@pytest.mark.parametrize("name", list(messages_used()))
+def test_the_dds_samples_serialise_to_rosbags_cdr(name):
+    message = messages_used()[name]
+    assert dds.cdr_bytes(message) == encode(message)
+    back = dds.from_dds(dds.to_dds(message), message.__msgtype__)
+    assert encode(back) == encode(message)  # and back again, field for field
+
+
+def test_the_bytes_on_the_wire_are_rosbags_cdr():
+    """What a DataReader receives (raw, before any decoding) is rosbags' CDR of the message,
+    padded to 4 bytes as RTPS requires."""
+    from cyclonedds._clayer import ddspy_take
+    from cyclonedds.core import InstanceState, SampleState, ViewState
+
+    node = dds.DdsNode(domain(), loopback=True)
+    try:
+        for name, message in messages_used().items():
+            ros_type = message.__msgtype__
+            topic = "wire_" + ros_type.split("/")[-1].lower()
+            reader = node.reader(topic, ros_type, "latched")
+            writer = node.writer(topic, ros_type, "latched")
+            writer.write(message)
+            deadline = time.monotonic() + 5.0
+            taken = []
+            while not taken and time.monotonic() < deadline:
+                taken = ddspy_take(reader.reader._ref,
+                                   SampleState.Any | ViewState.Any | InstanceState.Any, 1)
+                time.sleep(0.01)
+            assert taken, f"{name}: nothing received"
+            data = bytes(taken[0][0])
+            expected = encode(message)
+            assert data[:2] == expected[:2] and data[4:len(expected)] == expected[4:], name
+            assert set(data[len(expected):]) <= {0} and len(data) % 4 == 0, name
+    finally:
+        node.close()
+
+
+def test_ros2_names():
+    assert dds.dds_type_name("sensor_msgs/msg/LaserScan") == "sensor_msgs::msg::dds_::LaserScan_"
+    assert dds.dds_type_name("nav_msgs/Odometry") == "nav_msgs::msg::dds_::Odometry_"
+    assert dds.dds_topic_name("scan") == "rt/scan"
+    assert dds.dds_topic_name("scan", "/tb3") == "rt/tb3/scan"
+    assert dds.dds_topic_name("/tf", "tb3") == "rt/tf"  # absolute names ignore the namespace
+    assert dds.dds_topic_name("global_costmap/costmap", "r1") == "rt/r1/global_costmap/costmap"
+    assert dds.idl_type("sensor_msgs/msg/LaserScan").__idl_typename__.replace(".", "::") \
+        == "sensor_msgs::msg::dds_::LaserScan_"
+    for bad in ("2scan", "sc an", ""):
+        with pytest.raises(RosError):
+            dds.dds_topic_name(bad)
+    with pytest.raises(RosError, match="0..232"):
+        dds.check_domain_id(233)
+
+
+def test_ros2_qos_profiles():
+    from cyclonedds.core import Policy
+
+    sensor = dds.QOS_PROFILES["sensor_data"].dds()
+    assert sensor[Policy.Reliability] == Policy.Reliability.BestEffort
+    assert sensor[Policy.History] == Policy.History.KeepLast(5)
+    latched = dds.QOS_PROFILES["latched"].dds()
+    assert latched[Policy.Durability] == Policy.Durability.TransientLocal
+    assert isinstance(latched[Policy.Reliability], Policy.Reliability.Reliable)
+
+
+def _served(tmp_path, rate: float = 1.0):
+    from cogarch.ros.ros2_robot import Ros2Robot
+    from cogarch.ros.sim_server import SimRobotServer
+    from cogarch.sim.scenario import load_scenario
+    from cogarch.sim.world import World
+
+    path = tmp_path / "room.yaml"
+    path.write_text(ROOM)
+    world = World.from_scenario(load_scenario(path), 0)
+    d = domain()
+    server_node, robot_node = dds.DdsNode(d, "r1", loopback=True), dds.DdsNode(d, "r1",
+                                                                             loopback=True)
+    server = SimRobotServer(world, server_node, rate=rate)
+    robot = Ros2Robot(robot_node, sensor_timeout=0.5)
+    return world, server, robot
+
+
+def _until(condition, step, timeout: float = 5.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not condition():
+        assert time.monotonic() < deadline, "timed out"
+        step()
+        time.sleep(0.01)
+
+
+def test_the_adapter_drives_the_served_simulator(tmp_path):
+    world, server, robot = _served(tmp_path)
+    try:
+        server.publish_map()  # before the adapter asks: transient local, a late joiner gets it
+        occupancy = robot.occupancy_map(timeout=5.0)
+        assert occupancy.data.shape == world.occupancy_map.data.shape
+        assert np.array_equal(occupancy.data, world.occupancy_map.data)
+
+        def step() -> None:
+            server.step()
+            robot.poll(world.time)
+        _until(lambda: robot.laser_scan() is not None and robot.odometry is not None, step)
+        scan, truth = robot.laser_scan(), world.laser_scan()
+        assert len(scan.ranges) == len(truth.ranges)
+        transforms = robot.take_transforms()
+        assert {(p, c) for p, c, _ in transforms} == {("map", "odom"), ("odom", "base_link")}
+        robot.send_velocity(0.3, 0.0)
+        _until(lambda: world.robot.cmd_v == pytest.approx(0.3), step)
+        start = world.robot.x
+        for _ in range(20):
+            step()
+        assert world.robot.x > start + 0.1  # it drove forward on the DDS command
+        assert robot.sensing_stale() is None
+        time.sleep(0.7)  # the robot goes silent
+        assert "/r1/scan" in robot.sensing_stale()
+    finally:
+        robot.close()
+        server.node.close()
+
+
+def test_navigation_stops_and_fails_when_the_robot_goes_silent(tmp_path):
+    from cogarch.clock import SimClock
+    from cogarch.ros.ros2_robot import Ros2RobotComponent
+    from cogarch.runtime import Runtime
+    from cogarch.tier4_skills.navigation.skill import NavigationSkill, NavigationStatus
+
+    world, server, robot = _served(tmp_path)
+    try:
+        server.publish_map()
+        runtime = Runtime(clock=SimClock(0.0), robot=robot)
+        runtime.add(Ros2RobotComponent(waypoints=dict(world.scenario.waypoints), wait=5.0))
+        server.publish()
+        runtime.activate("ros2_robot")
+        navigation = runtime.add(NavigationSkill(occupancy_map=robot.occupancy_map(5.0)))
+        runtime.activate("navigation")
+        navigation.set_goal(4.5, 1.5)
+        time.sleep(0.7)  # no step of the server: nothing is published any more
+        _until(lambda: navigation.status is not NavigationStatus.ACTIVE,
+               lambda: runtime.run(max_ticks=1))
+        assert navigation.status is NavigationStatus.FAILED
+        assert "stopped publishing" in navigation.failure_reason
+        assert "/r1/scan" in navigation.failure_reason
+        commands = []
+        _until(lambda: commands, lambda: commands.extend(server._cmd_vel.take()))
+        assert (commands[-1].linear.x, commands[-1].angular.z) == (0.0, 0.0)  # base stopped
+    finally:
+        robot.close()
+        server.node.close()
+
+
+def test_cli_bad_ros_options(tmp_path, capsys):
+    from cogarch.cli import main
+
+    scenario = tmp_path / "room.yaml"
+    scenario.write_text(ROOM)
+    assert main(["sim", str(scenario), "--ros2", "--domain-id", "999"]) == 2
+    assert "0..232" in capsys.readouterr().err
+    assert main(["sim", str(scenario), "--ros2", "--rate", "0"]) == 2
+    assert main(["sim", str(scenario), "--ros2", "--namespace", "9bad"]) == 2
+    assert "not a valid ROS topic name" in capsys.readouterr().err
+    mission = tmp_path / "m.yaml"
+    mission.write_text("mission: m\nstates:\n  done: {final: true}\n")
+    assert main(["mission", str(mission), "--scenario", str(scenario),
+                 "--namespace", "r1"]) == 2
+    assert "--adapter" in capsys.readouterr().err
+
+
+def test_a_missing_robot_is_one_clear_error(tmp_path, capsys):
+    from cogarch.cli import main
+
+    scenario = tmp_path / "room.yaml"
+    scenario.write_text(ROOM)
+    mission = tmp_path / "m.yaml"
+    mission.write_text("mission: m\nstates:\n  done: {final: true}\n")
+    started = time.monotonic()
+    from cogarch.ros import robot_link
+
+    link = robot_link.RobotLink(domain_id=domain(), loopback=True, wait=1.0)
+    with pytest.raises(RosError, match="no map on '/map' within 1 s"):
+        link.make_runtime(__import__("cogarch.sim.scenario", fromlist=["x"]).load_scenario(
+            scenario))
+    assert time.monotonic() - started < 10
+
+
+def test_finite_commands_only(tmp_path):
+    world, server, robot = _served(tmp_path)
+    try:
+        with pytest.raises(ValueError):
+            robot.send_velocity(math.nan, 0.0)
+        with pytest.raises(ConfigError):
+            from cogarch.ros.sim_server import SimRobotServer
+
+            SimRobotServer(world, server.node, rate=-1)
+    finally:
+        robot.close()
+        server.node.close()
