@@ -34,6 +34,7 @@ BENCHMARKS = [
     "bench_simulation",
     "bench_elevator",
     "bench_ros",
+    "bench_ros2",
 ]
 
 
