@@ -408,7 +408,8 @@ def _serve_sim(args: argparse.Namespace) -> int:
     if args.ros1:
         from cogarch.ros.ros1_robot import main_serve_ros1
 
-        return main_serve_ros1(args.scenario, **common)
+        return main_serve_ros1(args.scenario, out=args.out if args.out != "out/sim" else None,
+                               **common)
     from cogarch.ros.sim_server import main_serve
 
     return main_serve(args.scenario, domain_id=args.domain_id, loopback=args.loopback,

@@ -335,6 +335,11 @@ class DdsNode:
         self.participant = participant(domain_id, loopback)
         self._topics: dict[str, Any] = {}
 
+    @property
+    def where(self) -> str:
+        """Where this node's topics are, for messages: ``DDS domain 7``."""
+        return f"DDS domain {self.domain_id}"
+
     def _topic(self, name: str, ros_type: str) -> Any:
         from cyclonedds.topic import Topic
 

@@ -237,7 +237,7 @@ class Ros2Robot:
                 break
             if time.monotonic() > deadline:
                 raise RosError(f"no map on '{self._readers['map'].topic}' within {timeout:g} s "
-                               f"(DDS domain {self.node.domain_id}): is the robot's map server "
+                               f"({self.node.where}): is the robot's map server "
                                "running, on this domain and namespace?")
             time.sleep(0.05)
         return conv.occupancy_map_from_msg(self._map_msg, source)
@@ -255,7 +255,7 @@ class Ros2Robot:
                 missing = [n for n, v in (("scan", self._scan), ("odom", self._odom)) if v is None]
                 raise RosError(f"no {' or '.join(missing)} from the robot within {timeout:g} s "
                                f"(topics {', '.join(self._readers[m].topic for m in missing)}, "
-                               f"DDS domain {self.node.domain_id})")
+                               f"{self.node.where})")
             time.sleep(0.02)
 
     def sensing_stale(self) -> str | None:

@@ -155,8 +155,9 @@ def _clock_msg(t: float) -> Any:
 
 def main_serve(scenario: str, *, seed: int | None, domain_id: int | None, namespace: str,
                rate: float, duration: float | None, loopback: bool = False,
-               out: str | None = None) -> int:
-    """``cogarch sim SCENARIO --ros2``: serve until ``duration`` or Ctrl-C; exit 0."""
+               out: str | None = None, node_factory: Any = None) -> int:
+    """``cogarch sim SCENARIO --ros2``: serve until ``duration`` or Ctrl-C; exit 0.
+    ``node_factory`` makes another node than a DDS one (ROS 1: ``--ros1``)."""
     import json
     from pathlib import Path
 
@@ -164,12 +165,18 @@ def main_serve(scenario: str, *, seed: int | None, domain_id: int | None, namesp
     from cogarch.sim.scenario import load_scenario
     from cogarch.sim.world import World
 
-    domain = default_domain_id() if domain_id is None else check_domain_id(domain_id)
+    if node_factory is None:
+        domain = default_domain_id() if domain_id is None else check_domain_id(domain_id)
     world = World.from_scenario(load_scenario(scenario), seed)
-    node = DdsNode(domain, namespace, loopback=loopback)
-    server = SimRobotServer(world, node, rate=rate)
-    print(f"cogarch sim: serving '{world.scenario.name}' as a ROS 2 robot on DDS domain "
-          f"{domain}{f', namespace {namespace}' if namespace else ''} at {rate:g}x real time "
+    node = DdsNode(domain, namespace, loopback=loopback) if node_factory is None \
+        else node_factory()
+    try:
+        server = SimRobotServer(world, node, rate=rate)
+    except BaseException:
+        node.close()
+        raise
+    print(f"cogarch sim: serving '{world.scenario.name}' as a ROS robot on {node.where}"
+          f"{f', namespace {namespace}' if namespace else ''} at {rate:g}x real time "
           f"(sensing on {server._scan.topic}, {server._odom.topic}, {server._tf.topic}, "
           f"{server._map.topic}; commands on {server._cmd_vel.topic})",
           file=sys.stderr, flush=True)
