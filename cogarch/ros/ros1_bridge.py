@@ -33,11 +33,13 @@ import threading
 def read_frame(stream):  # type: ignore[no-untyped-def]
     """(header dict, payload bytes) of the next frame, or None at the end of the stream."""
     head = _read_exactly(stream, 4)
-    if head is None:
-        return None
-    header = json.loads(_read_exactly(stream, struct.unpack(">I", head)[0]).decode())
-    size = struct.unpack(">I", _read_exactly(stream, 4))[0]
-    return header, (_read_exactly(stream, size) if size else b"")
+    text = None if head is None else _read_exactly(stream, struct.unpack(">I", head)[0])
+    length = None if text is None else _read_exactly(stream, 4)
+    if length is None:
+        return None  # the other side went away (mid-frame or not)
+    size = struct.unpack(">I", length)[0]
+    payload = _read_exactly(stream, size) if size else b""
+    return None if payload is None else (json.loads(text.decode()), payload)
 
 
 def write_frame(stream, header, payload=b""):  # type: ignore[no-untyped-def]
