@@ -272,3 +272,45 @@ def test_finite_commands_only(tmp_path):
     finally:
         robot.close()
         server.node.close()
+
+
+def test_a_robot_tf_tree_with_base_footprint_replaces_the_odometry_fallback():
+    """Odometry gives odom -> base_link until tf places the base itself (TIAGo: odom ->
+    base_footprint -> base_link); a tf arc that contradicts the graph is logged, not fatal."""
+    from cogarch.clock import SimClock
+    from cogarch.knowledge_graph.transforms import Transform
+    from cogarch.ros.ros2_robot import Ros2RobotComponent
+    from cogarch.runtime import Runtime
+
+    class Robot:  # what the component reads of a Ros2Robot, fed by hand
+        base_frame, radius = "base_link", 0.27
+        static_transforms: dict = {}
+        odometry = ((1.0, 0.0, 0.0), 0.0, 0.0)
+        pending: list = []
+
+        def poll(self, now):
+            pass
+
+        def wait_for_sensing(self, timeout):
+            pass
+
+        def take_transforms(self):
+            out, self.pending = self.pending, []
+            return out
+
+    robot = Robot()
+    runtime = Runtime(clock=SimClock(0.0), robot=robot)
+    runtime.add(Ros2RobotComponent())
+    runtime.activate("ros2_robot")
+    graph = runtime.graph
+    assert graph.parent_frame("base_link") == "odom"
+    assert graph.lookup_transform("map", "base_link").to_2d()[0] == pytest.approx(1.0)
+    robot.pending = [("odom", "base_footprint", Transform.from_2d(2.0, 0.0, 0.0)),
+                     ("base_footprint", "base_link", Transform.from_2d(0.0, 0.0, 0.0))]
+    runtime.run(max_ticks=1)
+    assert graph.parent_frame("base_link") == "base_footprint"
+    assert graph.lookup_transform("map", "base_link").to_2d()[0] == pytest.approx(2.0)
+    robot.pending = [("base_link", "odom", Transform.identity())]  # a loop: refused, logged
+    runtime.run(max_ticks=1)
+    assert runtime.components["ros2_robot"].active
+    assert any("not used" in line.message for line in runtime.log_lines)

@@ -298,7 +298,9 @@ class Ros2RobotComponent(Component):
         super().__init__(name, rate_hz=rate_hz)
         self.waypoints = dict(waypoints or {})
         self.wait = wait
-        self._tf_odom = False
+        self._tf_base = False
+        self._fallback = False
+        self._refused: set[tuple[str, str]] = set()
 
     @property
     def robot(self) -> Ros2Robot:
@@ -324,18 +326,32 @@ class Ros2RobotComponent(Component):
         now = self.now
         robot.poll(now)
         base = robot.base_frame
-        for (parent, child), transform in robot.static_transforms.items():
-            self.graph.set_transform(parent, child, transform, now)
-        for parent, child, transform in robot.take_transforms():
-            if child == base and parent == "odom":
-                self._tf_odom = True
-            self.graph.set_transform(parent, child, transform, now)
+        arcs = [(p, c, t) for (p, c), t in robot.static_transforms.items()]
+        for parent, child, transform in arcs + robot.take_transforms():
+            if child == base:
+                self._tf_base = True  # tf places the base (odom -> base_footprint -> base_link...)
+                if self._fallback:
+                    self.graph.remove_transform("odom", base)
+                    self._fallback = False
+            self._set(parent, child, transform, now)
         odom = robot.odometry
-        if odom is not None and not self._tf_odom:
+        if odom is not None and not self._tf_base:
             self.graph.set_transform("odom", base, Transform.from_2d(*odom[0]), now)
-        if self.graph.parent_frame("odom") is None:
+            self._fallback = True
+        if self.graph.parent_frame("odom") is None and self.graph.has_node("odom"):
             # A robot without a localiser: its odometry frame is the map (no correction).
             self.graph.set_transform("map", "odom", Transform.identity(), now)
+
+
+    def _set(self, parent: str, child: str, transform: Any, now: float) -> None:
+        from cogarch.knowledge_graph.graph import GraphError
+
+        try:
+            self.graph.set_transform(parent, child, transform, now)
+        except GraphError as exc:  # the robot's tf tree disagrees with the graph's: say so once
+            if (parent, child) not in self._refused:
+                self._refused.add((parent, child))
+                self.log.warning("tf %s -> %s not used: %s", parent, child, exc)
 
 
 class DdsTopicSink:
