@@ -108,16 +108,19 @@ def test_the_adapter_drives_the_simulator_served_through_rospy(tmp_path, rosmast
         robot = Ros2Robot(robot_node, sensor_timeout=1.0)
         occupancy = robot.occupancy_map(timeout=20.0)
         assert occupancy.data.shape == world.occupancy_map.data.shape
-        deadline = time.monotonic() + 20
+        deadline = time.monotonic() + 30
         while robot.laser_scan() is None or robot.odometry is None:
             assert time.monotonic() < deadline, "no scan or odometry through rospy"
             server.step()
             robot.poll(world.time)
             time.sleep(0.02)
         assert {(p, c) for p, c, _ in robot.take_transforms()} >= {("odom", "base_link")}
-        robot.send_velocity(0.3, 0.0)
+        deadline = time.monotonic() + 30
         while world.robot.cmd_v != pytest.approx(0.3):
             assert time.monotonic() < deadline, "cmd_vel did not arrive through rospy"
+            # Sent again each step, as navigation does: ROS 1 drops what a publisher sends
+            # before the subscriber's connection is up.
+            robot.send_velocity(0.3, 0.0)
             server.step()
             time.sleep(0.02)
         assert "/r1/cmd_vel" in [w.topic for w in (robot._cmd_vel,)]

@@ -400,6 +400,13 @@ def _serve_sim(args: argparse.Namespace) -> int:
 
     if args.ros2 and args.ros1:
         raise ConfigError("give one of --ros2 and --ros1", key="--ros2")
+    unused = [flag for flag, used in (("--record", args.record is not None),
+                                      ("--live", getattr(args, "live", False)),
+                                      ("--gif", args.gif), ("--experiments", args.experiments))
+              if used]
+    if unused:  # the served robot is driven from outside: nothing of a sim run applies
+        raise ConfigError(f"{', '.join(unused)} not used when serving the simulator "
+                          "(--ros2 / --ros1): record on the mission's side", key=unused[0])
     if args.time_limit is not None and not args.time_limit > 0:
         raise ConfigError(f"expected a positive time limit, got {args.time_limit}",
                           key="--time-limit")
