@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.ros.messages import RosError, typestore
+from cogarch.ros.messages import RosError, decode, encode, typestore
 
 #: ROS 2's domain id range that the RTPS port mapping allows (ROS 2 docs: 0..232 on Linux).
 MAX_DOMAIN_ID = 232
@@ -383,7 +383,14 @@ class DdsNode:
 
 
 class DdsWriter:
-    """Writes rosbags messages to one ROS 2 topic."""
+    """Writes rosbags messages to one ROS 2 topic.
+
+    The payload is rosbags' CDR of the message (numpy-fast: the binding's own Python
+    serialiser takes seconds for a camera frame, whose bytes are a list of ints to it),
+    handed to the DataWriter as it is; the topic's type is the generated struct, and the
+    tests check that its serialisation is these same bytes, so what discovery announces is
+    what is written.
+    """
 
     def __init__(self, writer: Any, topic: str) -> None:
         self.writer = writer
@@ -391,7 +398,14 @@ class DdsWriter:
         self.count = 0
 
     def write(self, message: Any) -> None:
-        self.writer.write(to_dds(message))
+        from cyclonedds._clayer import ddspy_write
+        from cyclonedds.core import DDSException
+
+        data = encode(message)
+        data = data.ljust((len(data) + 3) & ~3, b"\0")  # RTPS payloads are 4-byte multiples
+        ret = ddspy_write(self.writer._ref, data)
+        if ret < 0:
+            raise DDSException(ret, f"writing to {self.topic}")
         self.count += 1
 
 
@@ -414,10 +428,19 @@ class DdsReader:
         self.arrived = time.monotonic()
 
     def take(self, n: int = 100) -> list[Any]:
-        """Every sample waiting (up to ``n``), oldest first."""
-        samples = [s for s in self.reader.take(N=n) if _is_data(s)]
-        self.count += len(samples)
-        return [from_dds(s, self.ros_type) for s in samples]
+        """Every sample waiting (up to ``n``), oldest first, decoded by rosbags from the
+        bytes received (as :class:`DdsWriter` encodes)."""
+        from cyclonedds._clayer import ddspy_take
+        from cyclonedds.core import DDSException, InstanceState, SampleState, ViewState
+
+        taken = ddspy_take(self.reader._ref,
+                           SampleState.Any | ViewState.Any | InstanceState.Any, n)
+        if isinstance(taken, int):
+            raise DDSException(taken, f"taking from {self.topic}")
+        # Invalid samples (a writer went away) carry no data.
+        messages = [decode(data, self.ros_type) for data, info in taken if info.valid_data]
+        self.count += len(messages)
+        return messages
 
     def latest(self) -> Any | None:
         """The newest sample waiting (older ones are dropped), or None."""
@@ -425,7 +448,3 @@ class DdsReader:
         return taken[-1] if taken else None
 
 
-def _is_data(sample: Any) -> bool:
-    # take() also hands out "invalid samples" (a writer went away): those carry no data.
-    info = getattr(sample, "sample_info", None)
-    return info is None or bool(getattr(info, "valid_data", True))
