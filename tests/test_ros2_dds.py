@@ -19,6 +19,7 @@ from cogarch.robot import LaserScan  # noqa: E402
 from cogarch.ros import conversions as conv  # noqa: E402
 from cogarch.ros import dds  # noqa: E402
 from cogarch.ros.messages import TYPES, RosError, encode, pose2d, string  # noqa: E402
+from people_support import vision_models  # noqa: E402,F401
 
 ROOM = """
 map: {rooms: [[0, 0, 6, 3]]}
@@ -314,3 +315,46 @@ def test_a_robot_tf_tree_with_base_footprint_replaces_the_odometry_fallback():
     runtime.run(max_ticks=1)
     assert runtime.components["ros2_robot"].active
     assert any("not used" in line.message for line in runtime.log_lines)
+
+
+def test_camera_frames_over_dds_give_people_through_the_camera_sensor(vision_models):
+    """With a people sensor the adapter subscribes to image, depth and camera_info and hands
+    the frames to it: three people (real photos) 2.5 m away come out as observations."""
+    from people_support import three_people_frame
+
+    from cogarch.tier4_skills.people.camera_pipeline import CameraPeoplePipeline
+    from cogarch.tier4_skills.people.camera_sensor import CameraPeopleSensor
+    from cogarch.ros.ros2_robot import Ros2Robot, RobotTopics
+
+    d = domain()
+    camera, node = dds.DdsNode(d, loopback=True), dds.DdsNode(d, loopback=True)
+    sensor = CameraPeopleSensor(CameraPeoplePipeline(models_dir=vision_models))
+    robot = Ros2Robot(node, people_sensor=sensor)
+    try:
+        t = RobotTopics()
+        image_w = camera.writer(t.image, "sensor_msgs/msg/Image", "sensor_data")
+        depth_w = camera.writer(t.depth, "sensor_msgs/msg/Image", "sensor_data")
+        info_w = camera.writer(t.camera_info, "sensor_msgs/msg/CameraInfo", "sensor_data")
+        image, _ = three_people_frame()
+        depth = np.full(image.shape[:2], 6000, dtype=np.uint16)
+        depth[np.any(image != 200, axis=2)] = 2500  # millimetres, as 16UC1 drivers send
+        info = messages_used()["sensor_msgs/msg/CameraInfo"]
+        info.height, info.width = 480, 640
+        info.k = np.array([525.0, 0.0, 319.5, 0.0, 525.0, 239.5, 0.0, 0.0, 1.0])
+        found: list = []
+        deadline = time.monotonic() + 60
+        while len(found) < 3:
+            assert time.monotonic() < deadline, f"people seen: {found}"
+            info_w.write(info)
+            depth_w.write(conv.image_msg(depth, 1.0, "camera"))
+            time.sleep(0.05)  # depth first: the frame is paired with the newest depth
+            image_w.write(conv.image_msg(image, 1.0, "camera"))
+            time.sleep(0.1)
+            robot.poll(1.0)
+            sensor.wait_idle(30)
+            found = robot.people_observations() or found
+        for obs in found:
+            assert 2.2 < float(np.hypot(*obs.position[:2])) < 2.8, obs
+    finally:
+        robot.close()
+        camera.close()
