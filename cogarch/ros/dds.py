@@ -8,14 +8,17 @@ itself ships), so a cogarch process and a ROS 2 robot see one another's topics:
 * :func:`idl_type` builds the Cyclone DDS type of a ROS message from the definition rosbags
   carries (:func:`cogarch.ros.messages.typestore`: ROS's own ``.msg`` files), field by field,
   so nothing is typed twice; :func:`to_dds` / :func:`from_dds` convert between the rosbags
-  message objects the rest of :mod:`cogarch.ros` builds and the DDS samples.
+  message objects the rest of :mod:`cogarch.ros` builds and samples of those structs.
 * :func:`dds_topic_name` and :func:`dds_type_name` are the ROS 2 -> DDS name mapping (the
   ROS 2 design article "Topic and Service name mapping to DDS").
 * :data:`QOS_PROFILES` are ROS 2's profiles (rmw_qos_profile_sensor_data, the default, the
   transient-local "latched" one of ``/map`` and ``/tf_static``).
 
-Tests check that the bytes a DDS sample serialises to equal rosbags' CDR of the same message
-for every type the adapters use (tests/test_ros2_dds.py).
+Writers put rosbags' CDR of the message on the wire and readers decode what arrives with
+rosbags (numpy-fast; the binding's own Python serialiser takes seconds for a camera frame);
+the generated struct is the topic's type, the one discovery announces. Tests check that the
+struct's serialisation equals rosbags' CDR of the same message for every type the adapters
+use, and that the bytes a reader receives are those bytes (tests/test_ros2_dds.py).
 """
 
 from __future__ import annotations
