@@ -42,11 +42,11 @@ def _env() -> dict[str, str]:
 
 
 def serve_and_run(tmp_path: Path, mission: Path, scenario: Path, rate: float,
-                  time_limit: float, extra: tuple[str, ...] = ()) -> tuple[
-                      subprocess.CompletedProcess, dict, float]:
+                  time_limit: float, extra: tuple[str, ...] = (), d: int | None = None
+                  ) -> tuple[subprocess.CompletedProcess, dict, float]:
     """Serve ``scenario`` on DDS, run ``mission`` against it in a second process; returns the
     mission's process, the server's served.json and the mission's wall seconds."""
-    d = str(domain())
+    d = str(domain() if d is None else d)
     served = tmp_path / "served"
     server = subprocess.Popen(
         [sys.executable, "-m", "cogarch", "sim", str(scenario), "--ros2", "--loopback",
@@ -77,7 +77,20 @@ def test_a_mission_over_dds_reaches_its_goal_as_in_one_process(tmp_path):
     alone = run_mission_on_scenario(mission, scenario, seed=0, figures=False)
     assert alone.success, alone.reason
 
-    run, served, wall = serve_and_run(tmp_path, mission, scenario, rate=1.0, time_limit=60)
+    from cogarch.ros.dds import DdsNode
+
+    d = domain()
+    viewer = DdsNode(d, loopback=True)  # what RViz would see of the mission's outputs
+    plans = viewer.reader("plan", "nav_msgs/msg/Path")
+    costmaps = viewer.reader("global_costmap/costmap", "nav_msgs/msg/OccupancyGrid", "latched")
+    try:
+        run, served, wall = serve_and_run(tmp_path, mission, scenario, rate=1.0,
+                                          time_limit=60, d=d)
+        seen_plans, seen_costmaps = plans.take(), costmaps.take()
+    finally:
+        viewer.close()
+    assert seen_plans and len(seen_plans[-1].poses) > 2
+    assert seen_costmaps and seen_costmaps[-1].header.frame_id == "map"
     assert run.returncode == 0, run.stdout + run.stderr
     assert run.stdout.startswith("outcome: succeeded"), run.stdout
     summary = json.loads((tmp_path / "mission" / "summary.json").read_text())
