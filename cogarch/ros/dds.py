@@ -361,17 +361,13 @@ class DdsNode:
                          ros_topic(name, self.namespace))
 
     def reader(self, name: str, ros_type: str, qos: str = "default") -> DdsReader:
-        from cyclonedds.core import Listener
         from cyclonedds.sub import DataReader
 
+        # No listener: Python callbacks on DDS's threads crashed the process when a reader
+        # was deleted while data came in; samples are taken on the caller's thread instead.
         topic = self._topic(name, ros_type)
-        reader = DdsReader(None, _full(ros_type), ros_topic(name, self.namespace))
-        # The listener only notes when data came (on DDS's thread); samples are taken on
-        # the caller's thread, so nothing races the components.
-        listener = Listener(on_data_available=reader._arrived)
-        reader.reader = DataReader(self.participant, topic, qos=QOS_PROFILES[qos].dds(),
-                                   listener=listener)
-        return reader
+        return DdsReader(DataReader(self.participant, topic, qos=QOS_PROFILES[qos].dds()),
+                         _full(ros_type), ros_topic(name, self.namespace))
 
     def close(self) -> None:
         """Leave the domain (deletes every reader, writer and topic of this node)."""
@@ -416,8 +412,7 @@ class DdsReader:
     """Takes what arrived on one ROS 2 topic, as rosbags messages.
 
     Attributes:
-        arrived: ``time.monotonic()`` when data last arrived (None: never), whether taken
-            or not (a watchdog's clock: a busy taker does not make a robot look silent).
+        arrived: ``time.monotonic()`` of the last take that found data (None: never).
     """
 
     def __init__(self, reader: Any, ros_type: str, topic: str) -> None:
@@ -426,9 +421,6 @@ class DdsReader:
         self.topic = topic
         self.count = 0
         self.arrived: float | None = None
-
-    def _arrived(self, _reader: Any) -> None:
-        self.arrived = time.monotonic()
 
     def take(self, n: int = 100) -> list[Any]:
         """Every sample waiting (up to ``n``), oldest first, decoded by rosbags from the
@@ -443,6 +435,8 @@ class DdsReader:
         # Invalid samples (a writer went away) carry no data.
         messages = [decode(data, self.ros_type) for data, info in taken if info.valid_data]
         self.count += len(messages)
+        if messages:
+            self.arrived = time.monotonic()
         return messages
 
     def latest(self) -> Any | None:

@@ -139,6 +139,7 @@ class Ros2Robot:
         self._heard: list[Utterance] = []
         self._depth: np.ndarray | None = None
         self._started = time.monotonic()
+        self._now = 0.0
         self.commands_sent = 0
 
     # ------------------------------------------------------------------ RobotAdapter
@@ -168,6 +169,7 @@ class Ros2Robot:
     def poll(self, now: float) -> None:
         """Take everything that arrived since the last call (the component calls this once
         per tick); ``now`` stamps what has no stamp of its own (heard speech)."""
+        self._now = now
         for key, reader in self._readers.items():
             messages = reader.take()
             if messages:
@@ -260,7 +262,12 @@ class Ros2Robot:
 
     def sensing_stale(self) -> str | None:
         """Why the robot's sensing cannot be trusted now (a topic silent for longer than
-        ``sensor_timeout``), or None."""
+        ``sensor_timeout``), or None. Takes what is waiting on scan and odometry first, so a
+        caller that was busy (a long plan) does not mistake its own pause for the robot's."""
+        for key in ("scan", "odom"):
+            messages = self._readers[key].take()
+            if messages:
+                getattr(self, f"_on_{key}")(messages, self._now)
         wall = time.monotonic()
         for key in ("scan", "odom"):
             arrived = self._readers[key].arrived
