@@ -97,7 +97,7 @@ def _run(args: argparse.Namespace) -> int:
         axes.plot(person.x, person.y, "r.", ms=6)
         if mode == "mood":
             radius = next(layer for layer in costmap.layers
-                          if isinstance(layer, SocialLayer)).radius(person.mood)
+                          if isinstance(layer, SocialLayer)).zone_radius(person)
             axes.add_patch(plt.Circle((person.x, person.y), radius, fill=False, color="r",
                                       ls="--", lw=0.8))
     if path is not None:

@@ -56,7 +56,7 @@ _SCHEMA: dict[str, dict[str, Any]] = {
                           "movement_time_allowance": _NUMBER, "zone_max_vel_x": _NUMBER,
                           "approach_margin": _NUMBER, "FollowPath": dict},
     "behavior_server": {"max_recovery_attempts": int, "recoveries": list, "spin": dict,
-                        "backup": dict, "people_wait_time": _NUMBER},
+                        "backup": dict, "people_wait_time": _NUMBER, "walker_yield": dict},
 }
 
 

@@ -20,6 +20,7 @@ global_costmap:
     body_radius: 0.25         # m, the person's body (LETHAL)
     factor: 5                 # front stretch per m/s of a walker (Lu & Smart's)
     personal_zone_radius: {positive: 0.6, neutral: 0.9, negative: 1.6}
+    belief_level: 0.8         # a mood belief's radius: the largest of the moods holding 80 %
   proxemic_layer: {plugin: ProxemicLayer, amplitude: 77, covariance: 0.25, cutoff: 10, factor: 5}
   inflation_layer: {plugin: InflationLayer, inflation_radius: 0.55, cost_scaling_factor: 3.0}
 
@@ -41,6 +42,7 @@ local_costmap:
     body_radius: 0.25         # m, the person's body (LETHAL)
     factor: 5                 # front stretch per m/s of a walker (Lu & Smart's)
     personal_zone_radius: {positive: 0.6, neutral: 0.9, negative: 1.6}
+    belief_level: 0.8         # a mood belief's radius: the largest of the moods holding 80 %
   proxemic_layer: {plugin: ProxemicLayer, amplitude: 77, covariance: 0.25, cutoff: 10, factor: 5}
   inflation_layer: {plugin: InflationLayer, inflation_radius: 0.55, cost_scaling_factor: 3.0}
 
@@ -86,6 +88,11 @@ controller_server:
 behavior_server:
   max_recovery_attempts: 4          # then the goal fails and the executive replans
   people_wait_time: 15.0            # s to stand and wait when only people's zones block the way
+  # Mood mode: stand still while a walker's zone is about to cross the path (yielding.py).
+  walker_yield:
+    max_wait: 15.0                  # s per person and goal at most, then go on (0: never yield)
+    horizon: 5.0                    # s: robot (along its path) and walkers predicted this far
+    margin: 0.1                     # m added to each zone (the people tracker's error)
   recoveries: [clear_costmaps, spin, backup]
   spin: {angle: 6.283, speed: 1.0, time_allowance: 10.0}
   backup: {distance: 0.15, speed: 0.05, time_allowance: 10.0}

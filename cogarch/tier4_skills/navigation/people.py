@@ -22,6 +22,9 @@ class Person:
         yaw: body heading (rad), used when the person is still.
         vx, vy: velocity (m/s, map frame).
         mood: "positive", "neutral" or "negative".
+        mood_probabilities: the people tracker's mood belief, ((mood, probability), ...),
+            or None when no face reading has counted yet (the social layer then sizes the
+            zone by ``mood``; with a belief, by :func:`cogarch.proxemics.zone_radius_of_belief`).
     """
 
     id: str
@@ -31,6 +34,7 @@ class Person:
     vx: float = 0.0
     vy: float = 0.0
     mood: str = DEFAULT_MOOD
+    mood_probabilities: tuple[tuple[str, float], ...] | None = None
 
     @property
     def speed(self) -> float:
@@ -46,7 +50,8 @@ def people_from_graph(graph: Any, frame: str = "map") -> list[Person]:
     """Every ``person`` node with a pose in ``frame`` (people without a pose arc are skipped).
 
     The pose is the transform arc ``frame -> <person id>``; ``velocity`` is ``[vx, vy]`` in the
-    map frame; ``mood`` may be missing (neutral).
+    map frame; ``mood`` may be missing (neutral); ``mood_probabilities`` (the people
+    detector's belief, a mood -> probability mapping) is kept when it is one over known moods.
     """
     people = []
     for node_id in graph.nodes("person"):
@@ -60,5 +65,20 @@ def people_from_graph(graph: Any, frame: str = "map") -> list[Person]:
             vx, vy = float(velocity[0]), float(velocity[1])
         except (TypeError, ValueError, IndexError):
             vx = vy = 0.0
-        people.append(Person(node_id, x, y, yaw, vx, vy, normalise_mood(attrs.get("mood"))))
+        people.append(Person(node_id, x, y, yaw, vx, vy, normalise_mood(attrs.get("mood")),
+                             _belief(attrs.get("mood_probabilities"))))
     return people
+
+
+def _belief(value: Any) -> tuple[tuple[str, float], ...] | None:
+    """A mood belief from a person node, or None when there is none (or it is not one)."""
+    if not isinstance(value, dict) or not value:
+        return None
+    try:
+        belief = tuple(sorted((str(m), float(p)) for m, p in value.items()))
+    except (TypeError, ValueError):
+        return None
+    if any(m not in MOODS or not math.isfinite(p) or p < 0 for m, p in belief) \
+            or sum(p for _, p in belief) <= 0:
+        return None
+    return belief

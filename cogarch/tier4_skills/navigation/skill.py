@@ -30,6 +30,7 @@ from cogarch.tier4_skills.navigation.occupancy_map import OccupancyMap, load_map
 from cogarch.tier4_skills.navigation.people import Person, people_from_graph
 from cogarch.tier4_skills.navigation.proxemic_layer import ProxemicLayer
 from cogarch.tier4_skills.navigation.social_layer import STILL_SPEED, SocialLayer
+from cogarch.tier4_skills.navigation.yielding import Walker, WalkerYield
 
 Pose = tuple[float, float, float]
 
@@ -154,6 +155,7 @@ class NavigationSkill(Component):
         if self._people_wait_time < 0:
             raise ConfigError(f"must be >= 0 (s), got {self._people_wait_time}",
                               file=cfg.source, key="behavior_server.people_wait_time")
+        self.walker_yield = _walker_yield(cfg)
         self._replan_period = 1.0 / _rate(cfg, "planner_server", "expected_planner_frequency")
         self._local_period = 1.0 / _rate(cfg, "local_costmap", "update_frequency")
         self._global_period = 1.0 / _rate(cfg, "global_costmap", "update_frequency")
@@ -239,6 +241,7 @@ class NavigationSkill(Component):
         self._need_plan = True
         self._progress_anchor = None
         self._waiting_since = None
+        self.walker_yield.reset()
         self.recoveries.reset()
 
     def approach_person(self, person: str, distance: float | None = None,
@@ -350,6 +353,8 @@ class NavigationSkill(Component):
         if self._should_replan(now) and not self._plan(pose, now):
             return
         planner = self.local_planner
+        if self._yield_to_walkers(pose, dt):
+            return
         top_speed = planner.max_vel_x
         if inside_still_zone:  # crossing someone's zone: slowly (and briefly, the path is cheapest)
             planner.max_vel_x = max(planner.min_vel_x, min(top_speed, self._zone_max_vel_x))
@@ -511,6 +516,7 @@ class NavigationSkill(Component):
         self.progress = 1.0
         notes = [self.approach.describe()] if self.approach is not None else []
         notes += [i.describe() for i in self.intrusions.values()]
+        notes += self.walker_yield.notes()
         self.result_reason = "; ".join(notes)
         return True
 
@@ -524,10 +530,11 @@ class NavigationSkill(Component):
         return None
 
     def zone_radius(self, person: Person) -> float:
-        """The personal-zone radius (m) of a person's mood (the social layer's table)."""
+        """The personal-zone radius (m) of a person: the social layer's, from their mood
+        belief when they have one, else from their mood's table entry."""
         layer = self._social_layer()
         if layer is not None:
-            return layer.radius(person.mood)
+            return layer.zone_radius(person)
         from cogarch.proxemics import PERSONAL_ZONE_RADIUS
         return PERSONAL_ZONE_RADIUS.get(person.mood, PERSONAL_ZONE_RADIUS["neutral"])
 
@@ -619,8 +626,32 @@ class NavigationSkill(Component):
         skip = self.approach.person if self.approach is not None else None
         rows = [layer.zone_row(p) for p in self._people if p.id != skip
                 and math.hypot(p.x - pose[0], p.y - pose[1])
-                < reach + layer.reach_of(p.mood, p.speed)]
+                < reach + layer.reach_of(p.mood, p.speed, layer.zone_radius(p))]
         return zone_rows(rows) if rows else None
+
+    def _yield_to_walkers(self, pose: Pose, dt: float) -> bool:
+        """Stand still this cycle for a walker whose zone is about to cross the path (mood
+        mode; bounded, see :mod:`yielding`); whether the robot stands."""
+        if self.social_mode != "mood" or not self.walker_yield.enabled:
+            return False
+        skip = self.approach.person if self.approach is not None else None
+        walkers = [Walker(p.id, p.x, p.y, p.vx, p.vy, self.zone_radius(p))
+                   for p in self._people if p.id != skip
+                   and p.speed >= self.walker_yield.min_speed]
+        if not walkers and self.walker_yield.yielding_to is None:
+            return False
+        conflict = self.walker_yield.decide(pose, self._path_points(),
+                                            self.local_planner.max_vel_x, walkers, dt)
+        if conflict is None:
+            return False
+        self._send(0.0, 0.0)
+        self._progress_anchor = None  # standing on purpose is not being stuck
+        return True
+
+    @property
+    def yielding_to(self) -> str | None:
+        """The walker the robot stands still for now (mood mode), or None."""
+        return self.walker_yield.yielding_to
 
     def _record_intrusions(self, pose: Pose, now: float) -> bool:
         """Update :attr:`intrusions`; whether the robot is inside a standing person's zone."""
@@ -681,6 +712,26 @@ def _rate(config: NavigationConfig, section: str, key: str) -> float:
         raise ConfigError(f"must be a rate > 0 (Hz), got {value}", file=config.source,
                           line=config.lines.get(name), key=name)
     return value
+
+
+def _walker_yield(config: NavigationConfig) -> WalkerYield:
+    """``behavior_server.walker_yield`` as a :class:`WalkerYield`."""
+    params = dict(config.section("behavior_server").get("walker_yield") or {})
+    known = ("max_wait", "horizon", "step", "margin", "min_speed")
+    for name, value in params.items():
+        key = f"behavior_server.walker_yield.{name}"
+        if name not in known:
+            raise ConfigError(f"unknown parameter{closest(str(name), known)}; known: "
+                              f"{', '.join(known)}", file=config.source,
+                              line=config.lines.get(key), key=key)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"expected a number, got {value!r}", file=config.source,
+                              line=config.lines.get(key), key=key)
+    try:
+        return WalkerYield(**{k: float(v) for k, v in params.items()})
+    except ConfigError as exc:
+        raise ConfigError(exc.message, file=config.source,
+                          line=config.lines.get(exc.key or ""), key=exc.key) from None
 
 
 def _length(path: list[tuple[float, float]]) -> float:

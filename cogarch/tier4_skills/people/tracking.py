@@ -46,6 +46,9 @@ class PersonTrack:
         velocity_hold: seconds unseen during which ``velocity`` is extrapolated unchanged.
         velocity_decay: time constant (s) of the velocity's exponential decay to zero after
             ``velocity_hold``; None keeps it constant forever.
+        still_speed: a track no faster than this (m/s) counts as a standing person: unseen,
+            it is extrapolated for ``velocity_hold`` at most and then stays put, since its
+            velocity is mostly the sensor's noise (0 extrapolates every track alike).
     """
 
     id: str
@@ -64,6 +67,7 @@ class PersonTrack:
     missed: float = 0.0
     velocity_hold: float = math.inf
     velocity_decay: float | None = None
+    still_speed: float = 0.0
     mood_belief: MoodBelief = field(default_factory=MoodBelief)
 
     def predicted(self, stamp: float) -> tuple[float, float, float]:
@@ -71,11 +75,17 @@ class PersonTrack:
 
         A person unseen for long has most likely stopped or turned; decaying the velocity
         bounds how far the prediction drifts (``speed * (velocity_hold + velocity_decay)`` at
-        most), so a remembered person is not carried through walls or out of the room.
+        most), so a remembered person is not carried through walls or out of the room. A
+        standing person (``still_speed``) is not carried at all beyond ``velocity_hold``: a
+        noise velocity of 0.17 m/s carried on for the hold and the decay moved a standing
+        person 0.26 m while the robot looked away (experiment 2, seed 9), more than the social
+        layer's 0.25 m edge margin.
         """
         dt = max(0.0, stamp - self.last_seen)
         travel = min(dt, self.velocity_hold)
-        if dt > self.velocity_hold and self.velocity_decay is not None:
+        if dt > self.velocity_hold and self.speed <= self.still_speed:
+            pass  # standing: stays where the hold left them
+        elif dt > self.velocity_hold and self.velocity_decay is not None:
             tau = self.velocity_decay
             travel += tau * (1.0 - math.exp(-(dt - self.velocity_hold) / tau))
         elif dt > self.velocity_hold:
@@ -91,7 +101,11 @@ class PersonTrack:
 
     def _decay(self, stamp: float) -> float:
         dt = max(0.0, stamp - self.last_seen)
-        if dt <= self.velocity_hold or self.velocity_decay is None:
+        if dt <= self.velocity_hold:
+            return 1.0
+        if self.speed <= self.still_speed:
+            return 0.0
+        if self.velocity_decay is None:
             return 1.0
         return math.exp(-(dt - self.velocity_hold) / self.velocity_decay)
 
@@ -146,7 +160,8 @@ class PeopleTracker:
         occlusion_radius: a track counts as hidden (not missed) when the line of sight to it
             passes within this distance (m) of a person seen closer in the same frame; 0
             disables the check.
-        walking_speed: speed (m/s) above which the heading follows the velocity.
+        walking_speed: speed (m/s) above which the heading follows the velocity; a track no
+            faster is a standing person, not extrapolated beyond ``velocity_hold`` while unseen.
         max_speed: speeds estimated above this (m/s) are clipped: people do not run indoors,
             and a mis-association must not fling a track across the map.
         map_frame: the frame tracks live in.
@@ -383,7 +398,8 @@ class PeopleTracker:
         track = PersonTrack(id=f"person_{self._next_id}", position=_xyz(obs.position),
                             confidence=float(obs.confidence), first_seen=obs.stamp,
                             last_seen=obs.stamp, frame=self.map_frame,
-                            velocity_hold=self.velocity_hold, velocity_decay=self.velocity_decay)
+                            velocity_hold=self.velocity_hold, velocity_decay=self.velocity_decay,
+                            still_speed=self.walking_speed)
         self._next_id += 1
         self._take_mood(track, obs)
         self._update_heading(track, obs, viewer)
