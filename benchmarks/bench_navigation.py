@@ -31,6 +31,7 @@ from cogarch.tier4_skills.navigation.inflation_layer import InflationLayer
 from cogarch.tier4_skills.navigation.local_planner import DWAPlanner
 from cogarch.tier4_skills.navigation.occupancy_map import OccupancyMap, load_map
 from cogarch.tier4_skills.navigation.people import Person
+from cogarch.tier4_skills.navigation.people_layer import PeopleLayer
 from cogarch.tier4_skills.navigation.proxemic_layer import ProxemicLayer
 from cogarch.tier4_skills.navigation.social_layer import SocialLayer
 from cogarch.tier4_skills.navigation.static_layer import StaticLayer
@@ -57,6 +58,29 @@ def _layer_update(layer, people_per_round: list[list[Person]]) -> float:
     return _median_ms(samples)
 
 
+class _StampEachPerson(SocialLayer):
+    """The reference for the social layer: the same kernels, stamped person by person with
+    np.maximum (the layer's implementation before the compiled pass), the keep-out record
+    taken over the whole window."""
+
+    def update_bounds(self, robot_x, robot_y, robot_yaw, bounds) -> None:  # type: ignore[no-untyped-def]
+        PeopleLayer.update_bounds(self, robot_x, robot_y, robot_yaw, bounds)
+
+    def update_costs(self, master, window) -> None:  # type: ignore[no-untyped-def]
+        grid, res = master.grid, master.resolution
+        self.keep_out.before(master, window)
+        for person in self.people:
+            kernel, centre_row, centre_col = self.stamp(person, res)
+            col = int(math.floor((person.x - master.origin_x) / res)) - centre_col
+            row = int(math.floor((person.y - master.origin_y) / res)) - centre_row
+            r0, r1 = max(window.row0, row), min(window.row1, row + kernel.shape[0])
+            c0, c1 = max(window.col0, col), min(window.col1, col + kernel.shape[1])
+            if r0 < r1 and c0 < c1:
+                target = grid[r0:r1, c0:c1]
+                np.maximum(target, kernel[r0 - row:r1 - row, c0 - col:c1 - col], out=target)
+        self.keep_out.after(master, window)
+
+
 def _social_layer_rows(quick: bool) -> list[dict]:
     rng = np.random.default_rng(0)
     rounds = 50 if quick else 300
@@ -65,12 +89,16 @@ def _social_layer_rows(quick: bool) -> list[dict]:
         xy = rng.uniform(-4.5, 4.5, size=(20, 2))
         people_per_round.append([Person(f"p{i}", float(x), float(y), vx=0.5, vy=0.2,
                                         mood=MOODS[i % 3]) for i, (x, y) in enumerate(xy)])
+    _layer_update(SocialLayer(), people_per_round[:3])  # load the compiled code once
     social = _layer_update(SocialLayer(), people_per_round)
+    each = _layer_update(_StampEachPerson(), people_per_round)
     proxemic = _layer_update(ProxemicLayer(), people_per_round)
     return [{"benchmark": "social layer update, 20 people, 200x200 local costmap",
              "measured": social, "unit": "ms (median)", "target": "<= 0.1 ms",
              "passed": social <= 0.1,
-             "reference": f"Lu & Smart proxemic layer, same people: {proxemic:.3g} ms"}]
+             "reference": f"same kernels stamped person by person with np.maximum (the "
+                          f"previous implementation) {each:.3g} ms ({each / social:.1f}x); "
+                          f"Lu & Smart proxemic layer, same people: {proxemic:.3g} ms"}]
 
 
 def _office_floor() -> Costmap2D:

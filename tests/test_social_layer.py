@@ -213,3 +213,56 @@ def test_lu_smart_zone_stretches_ahead_of_a_walking_person() -> None:
     assert m.cost_at(0.0, 2.3) >= 10  # ahead, along +y
     assert m.cost_at(0.0, -1.2) == 0  # behind: isotropic 1.01 m
     assert m.cost_at(1.2, 0.0) == 0  # to the side: the lateral variance is unchanged
+
+
+def test_the_zone_follows_the_trackers_mood_belief_when_there_is_one() -> None:
+    """A person the tracker reads "positive 0.55, negative 0.40" gets the negative 1.6 m zone
+    (zone_radius_of_belief: a wrong small zone intrudes); a sure belief its own mood's; no
+    belief, the mood's table entry. The covariance follows the radius as it follows a mood."""
+    layer = SocialLayer()
+    costmap = costmap_with(layer)
+    unsure = (("negative", 0.40), ("neutral", 0.05), ("positive", 0.55))
+    sure = (("negative", 0.02), ("neutral", 0.03), ("positive", 0.95))
+    assert layer.zone_radius(Person("a", 0.0, 0.0, mood="positive", mood_probabilities=unsure)) \
+        == 1.6
+    assert layer.zone_radius(Person("b", 0.0, 0.0, mood="positive", mood_probabilities=sure)) \
+        == 0.6
+    assert layer.zone_radius(Person("c", 0.0, 0.0, mood="positive")) == 0.6
+    # Written: the unsure positive person's Gaussian is the negative one's.
+    layer.set_people([Person("a", 0.0, 0.0, mood="positive", mood_probabilities=unsure)])
+    costmap.update(0, 0)
+    unsure_grid = costmap.master.grid.copy()
+    layer.set_people([Person("a", 0.0, 0.0, mood="negative")])
+    costmap.update(0, 0)
+    assert np.array_equal(unsure_grid, costmap.master.grid)
+    layer.set_people([Person("a", 0.0, 0.0, mood="positive", mood_probabilities=sure)])
+    costmap.update(0, 0)
+    d = distances(costmap, 0.5 * RES, 0.5 * RES)
+    assert not (costmap.master.grid[d > 0.6 + 0.25 + RES] > 0).any()  # back to the 0.6 m zone
+
+
+def test_the_belief_comes_from_the_graph_and_reaches_the_navigation_skill() -> None:
+    from cogarch.tier4_skills.navigation.skill import NavigationSkill
+
+    graph = KnowledgeGraph()
+    graph.add_node("person_1", "person", mood="positive",
+                   mood_probabilities={"positive": 0.55, "negative": 0.40, "neutral": 0.05})
+    graph.set_transform("map", "person_1", Transform.from_2d(1.0, 2.0, 0.0))
+    graph.add_node("person_2", "person", mood="neutral", mood_probabilities={"bored": 1.0})
+    graph.set_transform("map", "person_2", Transform.from_2d(3.0, 2.0, 0.0))
+    people = people_from_graph(graph)
+    assert people[0].mood_probabilities == (("negative", 0.4), ("neutral", 0.05),
+                                            ("positive", 0.55))
+    assert people[1].mood_probabilities is None  # not a belief over the paper's moods
+    nav = NavigationSkill()
+    assert nav.zone_radius(people[0]) == 1.6 and nav.zone_radius(people[1]) == 0.9
+    row = nav._social_layer().zone_row(people[0])
+    assert row[5] == pytest.approx(nav._social_layer().sigma("negative") ** 2)
+
+
+def test_belief_level_is_a_parameter() -> None:
+    unsure = (("negative", 0.40), ("neutral", 0.05), ("positive", 0.55))
+    assert SocialLayer(belief_level=0.5).zone_radius(
+        Person("a", 0.0, 0.0, mood="positive", mood_probabilities=unsure)) == 0.6
+    with pytest.raises(ConfigError, match="belief_level"):
+        SocialLayer(belief_level=0.0)

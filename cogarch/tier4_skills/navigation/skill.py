@@ -105,6 +105,8 @@ class NavigationSkill(Component):
     succeeds with that reason (:attr:`result_reason`); :meth:`approach_person` asks for it
     explicitly. When every way crosses a zone the robot takes the cheapest crossing, at
     ``zone_max_vel_x`` while inside a standing person's zone, and :attr:`intrusions` records it.
+    When a walker's zone is about to cross the path it stands at the side for them, at most
+    ``walker_yield.max_wait`` per person and goal (:mod:`yielding`; :attr:`yielding_to`).
 
     Args:
         name: component name (``navigation``).
