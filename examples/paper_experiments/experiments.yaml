@@ -71,8 +71,11 @@ experiments:
       The crossing walker (0.5 m/s) is faster than the robot (0.3 m/s). The mood-adaptive
       layer stretches a walker's Gaussian ahead of them (variance x (1 + 5 v), as Lu & Smart
       do) on top of the mood's covariance, so the planners keep out of where a walker is
-      going; but a walker can still step into the robot's way faster than it can move out, and
-      the camera's 58 degree view loses walkers beside the robot.
+      going, and the robot stands at the side (at most 15 s per person) while a walker's zone
+      is about to cross its path (docs/social_layer.md, "Walking people"). The Psi left is the
+      crossing walker's: the camera's 58 degree view sees them only once they are crossing, and
+      never their face, so the robot gives them the paper's neutral 0.9 m zone while Psi counts
+      their true 1.6 m one.
   group:
     title: "Beyond the paper: a conversation group"
     scenario: group.yaml
