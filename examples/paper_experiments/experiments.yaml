@@ -73,9 +73,10 @@ experiments:
       do) on top of the mood's covariance, so the planners keep out of where a walker is
       going, and the robot stands at the side (at most 15 s per person) while a walker's zone
       is about to cross its path (docs/social_layer.md, "Walking people"). The Psi left is the
-      crossing walker's: the camera's 58 degree view sees them only once they are crossing, and
-      never their face, so the robot gives them the paper's neutral 0.9 m zone while Psi counts
-      their true 1.6 m one.
+      crossing walker's: the camera's 58 degree view sees them only once they are crossing,
+      and never their face (the robot gives them the paper's neutral 0.9 m zone, Psi counts
+      their true 1.6 m one); and, seen perfectly, the walker's beat leaves the route clear of
+      their zone for less time than the robot needs to cross it, and they turn back.
   group:
     title: "Beyond the paper: a conversation group"
     scenario: group.yaml
