@@ -69,8 +69,8 @@ class _StampEachPerson(SocialLayer):
     def update_costs(self, master, window) -> None:  # type: ignore[no-untyped-def]
         grid, res = master.grid, master.resolution
         self.keep_out.before(master, window)
-        for person in self.people:
-            kernel, centre_row, centre_col = self.stamp(person, res)
+        for person, key in zip(self.people, self._keys(self.people, res)):
+            kernel, centre_row, centre_col = self._kernel(key)
             col = int(math.floor((person.x - master.origin_x) / res)) - centre_col
             row = int(math.floor((person.y - master.origin_y) / res)) - centre_row
             r0, r1 = max(window.row0, row), min(window.row1, row + kernel.shape[0])
