@@ -6,7 +6,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from numba import njit
+from cogarch.kernels import njit
 
 #: A wall segment (x1, y1, x2, y2, thickness) in metres.
 Wall = tuple[float, float, float, float, float]

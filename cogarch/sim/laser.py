@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from cogarch.kernels import njit
 
 from cogarch.robot import LaserScan
 from cogarch.sim.floor_plan import FloorPlan

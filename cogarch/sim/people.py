@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
+from cogarch.kernels import njit
 
 from cogarch.proxemics import PERSONAL_ZONE_RADIUS
 from cogarch.sim.dialogue_behaviour import DialogueBehaviour
@@ -187,7 +187,9 @@ class SocialForceModel:
         p = self.params
         clearance, wx, wy = walls if walls is not None else plan.wall_lookup(pos.real, pos.imag)
         n = len(pos)
-        weight = np.broadcast_to(np.asarray(wall_weight, dtype=np.float64), (n,))
+        weight = np.asarray(wall_weight, dtype=np.float64)
+        if weight.shape != (n,):  # a scalar (broadcast_to costs more than the forces' maths)
+            weight = np.broadcast_to(weight, (n,))
         robot_index = n if ignores_robot is not None and len(others_pos) > n else -1
         ignores = np.zeros(n, dtype=np.bool_) if robot_index < 0 else \
             np.ascontiguousarray(ignores_robot, dtype=np.bool_)

@@ -136,6 +136,8 @@ class World:
     # ------------------------------------------------------------------------- floor plans
     def plan(self, floor: int | None = None) -> FloorPlan:
         """The walls of ``floor`` (the robot's by default) with its closed doors, cached."""
+        if not self.doors and self.elevator is None:
+            return self.floor_plan  # nothing ever closes (asked several times a step)
         floor = self.robot.floor if floor is None else floor
         solid = frozenset(d.id for d in self.doors.values() if d.floor == floor and d.is_solid)
         if self.elevator is not None and self.elevator.door_solid_on(floor):

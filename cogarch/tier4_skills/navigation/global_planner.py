@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
+from cogarch.kernels import njit
 from scipy import ndimage
 
 from cogarch.errors import ConfigError

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from cogarch.kernels import njit
 
 from cogarch.errors import ConfigError
 from cogarch.tier4_skills.navigation.costmap import (

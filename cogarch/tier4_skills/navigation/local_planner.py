@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
+from cogarch.kernels import njit
 
 from cogarch.errors import ConfigError
 from cogarch.tier4_skills.navigation.costmap import (
@@ -144,7 +144,8 @@ class DWAPlanner:
         if len(path) == 0:
             return VelocityCommand(valid=False, reason="no path to follow")
         vs, ws = self.dynamic_window(*velocity)
-        v, w = np.repeat(vs, len(ws)), np.tile(ws, len(vs))  # meshgrid(ij).ravel()
+        # meshgrid(ij).ravel() (concatenate: np.tile's Python wrapper cost more than the copy)
+        v, w = np.repeat(vs, len(ws)), np.concatenate([ws] * len(vs))
         steps = max(1, int(round(self.sim_time / self.sim_granularity)))
         here = costmap.cost_at(pose[0], pose[1])
         nearest = self._nearest_index(path, pose)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+from cogarch.kernels import njit
 
 from cogarch.errors import ConfigError
 from cogarch.robot import LaserScan
@@ -147,7 +147,7 @@ def _raytrace(grid: np.ndarray, origin_x: float, origin_y: float, resolution: fl
         stop = length[b] - resolution
         for i in range(len(t)):
             if not t[i] < stop:
-                continue
+                break  # the samples ascend: the rest of this beam lies beyond its stop too
             col = int(np.floor((x + cos[b] * t[i] - origin_x) / resolution))
             row = int(np.floor((y + sin[b] * t[i] - origin_y) / resolution))
             if 0 <= col < width and 0 <= row < height:
