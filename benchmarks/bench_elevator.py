@@ -6,6 +6,11 @@ beside them (``--quick``: 10 and 5). The cold run is the user's ``cogarch run
 examples/elevator_challenge`` in a fresh process (imports, planner start, the report and its
 figures); the seed sweeps run in this process, so their per-run time is warm.
 
+The first run of a fresh install is measured on a copy of the package without any
+``__pycache__`` (no bytecode, no numba cache: what a fresh clone has), then again in that
+copy (warm), and on a copy without the shipped kernels too (every kernel compiled, as before
+they were shipped): see :mod:`cogarch.kernels`.
+
 ``python benchmarks/bench_elevator.py --seeds 0:20 [--world helpful] [--fault NAME]`` runs one
 sweep and prints every failure with its reason (for measuring while working).
 """
@@ -13,6 +18,8 @@ sweep and prints every failure with its reason (for measuring while working).
 from __future__ import annotations
 
 import argparse
+import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -25,13 +32,37 @@ CHALLENGE = Path(__file__).resolve().parents[1] / "examples" / "elevator_challen
 FAULT_VARIANTS = ("doors_stay_closed", "door_blocked", "no_press", "no_answer")
 
 
-def _cold_run() -> tuple[float, int]:
+def _cold_run(package: Path | None = None) -> tuple[float, int]:
+    """Wall seconds and exit code of ``cogarch run`` on the challenge in a new process (with
+    ``package`` first on the path: a copy of cogarch; None: this checkout)."""
+    env = dict(os.environ)
+    if package is not None:
+        env["PYTHONPATH"] = os.pathsep.join([str(package), env.get("PYTHONPATH", "")])
+        env.pop("NUMBA_CACHE_DIR", None)  # the copy's own __pycache__, as on a fresh clone
     with tempfile.TemporaryDirectory() as out:
         started = time.perf_counter()
+        # From the copy's folder: `python -m` puts the working directory first on the path.
         done = subprocess.run([sys.executable, "-m", "cogarch.cli", "run", str(CHALLENGE),
                                "--seed", "0", "--out", out, "--quiet"],
-                              capture_output=True, text=True, check=False)
+                              capture_output=True, text=True, check=False, env=env, cwd=package)
         return time.perf_counter() - started, done.returncode
+
+
+def first_runs() -> dict[str, tuple[float, int]]:
+    """The first run of a fresh install, the second one (warm), and the first one without
+    the shipped kernels (the reference: every kernel compiled on the user's machine)."""
+    package = CHALLENGE.parents[1] / "cogarch"
+    times = {}
+    with tempfile.TemporaryDirectory() as root:
+        fresh = Path(root) / "fresh"
+        shutil.copytree(package, fresh / "cogarch", ignore=shutil.ignore_patterns("__pycache__"))
+        times["first"] = _cold_run(fresh)
+        times["second"] = _cold_run(fresh)
+        unshipped = Path(root) / "unshipped"
+        shutil.copytree(package, unshipped / "cogarch",
+                        ignore=shutil.ignore_patterns("__pycache__", "_kernels"))
+        times["compiling"] = _cold_run(unshipped)
+    return times
 
 
 def sweep(seeds: range, world: str = "less_helpful", faults: tuple[str, ...] = (),
@@ -62,12 +93,18 @@ def _reasons(failures: list[tuple[int, str]]) -> str:
 
 
 def run(quick: bool) -> list[dict]:
-    cold, code = _cold_run()
+    first = first_runs()
+    (cold, code), (warm, warm_code), (compiling, _) = (first["first"], first["second"],
+                                                        first["compiling"])
+    cold_load = os.getloadavg()[0]
     plain = sweep(range(10 if quick else 200))
     rows = [
-        {"benchmark": "elevator: one full run, cold (cogarch run, with report and figures)",
-         "measured": cold, "unit": "s", "target": "<= 15 s", "passed": cold <= 15.0 and code == 0,
-         "reference": f"exit code {code}"},
+        {"benchmark": "elevator: first run of a fresh install (cogarch run, report and figures)",
+         "measured": cold, "unit": "s", "target": "<= 8 s",
+         "passed": cold <= 8.0 and code == 0 and warm_code == 0,
+         "reference": f"the second run (warm) {warm:.1f} s; the first run without the shipped "
+                      f"kernels (all compiled) {compiling:.1f} s; exit code {code}; load "
+                      f"average {cold_load:.1f}"},
         {"benchmark": "elevator: one run, warm (median over the seeds)",
          "measured": statistics.median(plain["walls"]), "unit": "s", "target": "<= 5 s",
          "passed": statistics.median(plain["walls"]) <= 5.0,

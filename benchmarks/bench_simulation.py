@@ -78,10 +78,11 @@ def run(quick: bool) -> list[dict]:
     rows: list[dict] = []
     wall_factor, cpu_factor, simulated = _real_time_factor("mood")
     rows.append({"benchmark": "Experiment 2, mood-adaptive, all layers: simulated / wall time",
-                 "measured": wall_factor, "unit": "x real time", "target": ">= 50x",
-                 "passed": wall_factor >= 50,
+                 "measured": wall_factor, "unit": "x real time", "target": ">= 150x",
+                 "passed": wall_factor >= 150,
                  "reference": f"{cpu_factor:.0f}x per CPU second (this process's CPU time); "
-                              f"{simulated:.0f} s simulated"})
+                              f"{simulated:.0f} s simulated; load average "
+                              f"{os.getloadavg()[0]:.1f}"})
     default_factor, _, _ = _real_time_factor("default")
     rows.append({"benchmark": "Experiment 2, ROS default (inflation only): simulated / wall time",
                  "measured": default_factor, "unit": "x real time", "target": "(reference)",
@@ -92,9 +93,9 @@ def run(quick: bool) -> list[dict]:
     jobs = min(2, ex.default_jobs())
     seeds = 2 if quick else 10
     wall, code = _paper_command(seeds, jobs)
-    target = 180.0 * seeds / 10
+    target = 40.0 * seeds / 10
     rows.append({"benchmark": f"cogarch experiment paper --seeds {seeds} --jobs {jobs}",
-                 "measured": wall, "unit": "s", "target": f"<= {target:.0f} s (180 s for 10 seeds)",
+                 "measured": wall, "unit": "s", "target": f"<= {target:.0f} s (40 s for 10 seeds)",
                  "passed": code == 0 and wall <= target,
                  "reference": f"exit code {code}; {os.cpu_count()} CPUs visible, load average "
                               f"{os.getloadavg()[0]:.1f}"})

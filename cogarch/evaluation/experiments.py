@@ -383,6 +383,12 @@ def run_tasks(tasks: Sequence[RunTask], jobs: int = 1,
 
     if not tasks:
         return []
+    if jobs > 1 and backend == "process":
+        # Forked workers inherit the modules imported here: import what a run needs once,
+        # not once per worker.
+        import cogarch.sim.adapter  # noqa: F401
+        import cogarch.tier4_skills.navigation.skill  # noqa: F401
+        import cogarch.tier4_skills.people.skill  # noqa: F401
     try:
         return run(run_safely, [{"task": task} for task in tasks], jobs=max(1, jobs),
                    backend=backend, ray_address=ray_address, progress=progress)

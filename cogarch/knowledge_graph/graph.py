@@ -197,7 +197,12 @@ class KnowledgeGraph:
         kind = "update" if current_parent is not None else "add"
         self._parent[child] = parent
         self._transform[child] = (transform, stamp)
-        self._g.add_edge(parent, child, key=TRANSFORM_KEY, transform=transform, stamp=stamp)
+        arc = self._g.succ[parent].get(child, {}).get(TRANSFORM_KEY)
+        if arc is None:
+            self._g.add_edge(parent, child, key=TRANSFORM_KEY, transform=transform, stamp=stamp)
+        else:  # a pose update (every tick for the robot and each person): the arc's data only
+            arc["transform"] = transform
+            arc["stamp"] = stamp
         if self._listeners:
             self._notify(GraphEvent(kind, "transform", source=parent, target=child))
 
