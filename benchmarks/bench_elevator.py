@@ -97,6 +97,10 @@ def run(quick: bool) -> list[dict]:
     (cold, code), (warm, warm_code), (compiling, _) = (first["first"], first["second"],
                                                         first["compiling"])
     cold_load = os.getloadavg()[0]
+    from cogarch.kernels import fresh_entries
+
+    fresh = fresh_entries()
+    stale = [name for name, count in fresh.items() if not count]
     plain = sweep(range(10 if quick else 200))
     rows = [
         {"benchmark": "elevator: first run of a fresh install (cogarch run, report and figures)",
@@ -104,7 +108,10 @@ def run(quick: bool) -> list[dict]:
          "passed": cold <= 8.0 and code == 0 and warm_code == 0,
          "reference": f"the second run (warm) {warm:.1f} s; the first run without the shipped "
                       f"kernels (all compiled) {compiling:.1f} s; exit code {code}; load "
-                      f"average {cold_load:.1f}"},
+                      f"average {cold_load:.1f}; shipped kernels fresh: "
+                      f"{len(fresh) - len(stale)} of {len(fresh)}"
+                      + (f" (stale: {', '.join(stale)}; run python -m cogarch.kernels ship)"
+                         if stale else "")},
         {"benchmark": "elevator: one run, warm (median over the seeds)",
          "measured": statistics.median(plain["walls"]), "unit": "s", "target": "<= 5 s",
          "passed": statistics.median(plain["walls"]) <= 5.0,
