@@ -259,3 +259,67 @@ def test_one_module_per_action(module: str) -> None:
     import importlib
 
     importlib.import_module(f"cogarch.tier3_actions.elevator.{module}")
+
+
+def test_doorway_block_asks_the_blocker_asked_least_recently() -> None:
+    from cogarch.tier3_actions.elevator.base import DoorwayBlock
+
+    said: list[tuple[str, str | None]] = []
+
+    class Asker:
+        now = 0.0
+
+        def speak(self, text: str, to: str | None) -> None:
+            said.append((text, to))
+
+    asker, block = Asker(), DoorwayBlock(make_room_after=2.0, ask_every=3.0)
+    assert block.blocked(0.0) == 0.0 and not block.must_act(1.0)
+    assert block.blocked(2.5) == 2.5 and block.must_act(2.5)
+    assert block.ask_room(asker, "room?", ["a", "b"])  # type: ignore[arg-type]
+    asker.now = 1.0
+    assert not block.ask_room(asker, "room?", ["a", "b"])  # type: ignore[arg-type]
+    for t in (3.0, 6.0, 9.0):
+        asker.now = t
+        assert block.ask_room(asker, "room?", ["a", "b"])  # type: ignore[arg-type]
+    assert [to for _, to in said] == ["a", "b", "a", "b"]
+    block.clear()
+    assert block.since is None
+
+
+def test_ride_floors_counts_the_floors_from_how_long_the_doors_stayed_shut() -> None:
+    runtime, world, kb = scene([], doors_open=False)
+    in_cab(world)
+    action = AskFloorAction()
+    runtime.add(action)
+    action.arguments = ("tiago", "main_elevator", "floor_2")
+    graph = runtime.graph
+    graph.update_node("main_elevator", travel_time_per_floor=4.0, door_cycle_time=2.0,
+                      boarded_floor=0, boarding_opening=1, floor_known=[1, 0],
+                      door_openings=2, last_ride_s=12.2)  # 2 s + 2 floors x 4 s + 2 s
+    assert action.ride_floors() == ({2}, True)
+    graph.update_node("main_elevator", floor_known=[2, 2], door_openings=3, last_ride_s=8.1)
+    assert action.ride_floors() == ({1, 3}, False)
+    graph.update_node("main_elevator", last_ride_s=10.0)  # 1.5 floors: the cab stood idle
+    assert action.ride_floors() is None
+    graph.update_node("main_elevator", last_ride_s=8.1, door_openings=4)  # a stop between
+    assert action.ride_floors() is None
+    graph.update_node("main_elevator", door_openings=3, last_ride_s=None)  # closing not seen
+    assert action.ride_floors() is None
+
+
+def test_enter_elevator_rides_where_it_is_when_riders_stand_in_its_way() -> None:
+    # Riders standing in the back of the cab, where the robot wanted to ride: once it is
+    # in and clear of the doorway, it rides there rather than backing out of the cab.
+    runtime, world, kb = scene([person("r1", -3.3, -3.2, compliance=0.0),
+                                person("r2", -2.77, -3.0, compliance=0.0),
+                                person("r3", -2.25, -3.2, compliance=0.0)])
+    world.robot.teleport(-2.77, -0.6, -1.57)
+    action = EnterElevatorAction(timeout=30.0)
+    feedback = run(runtime, action, ("tiago", "main_elevator", "wp_elevator_door", "wp_elevator",
+                                     "floor_0"))
+    assert feedback.status is ActionStatus.SUCCEEDED, feedback.reason
+    assert "Sorry, after you." not in robot_said(runtime)
+    geometry = action.geometry
+    assert geometry is not None and geometry.inside(world.robot.x, world.robot.y)
+    assert geometry.distance_to_door_line(world.robot.x, world.robot.y) >= 0.5
+

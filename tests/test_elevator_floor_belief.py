@@ -45,3 +45,25 @@ def test_the_same_source_counts_once() -> None:
     belief.hear("a", 2, 0.95)
     belief.hear("a", 2, 0.95)
     assert belief.decision(nobody_else=False) == "ask"
+
+
+def test_the_ride_clock_breaks_a_tie_between_two_people() -> None:
+    belief = FloorBelief(target=2)
+    belief.hear("a", 2, 0.95)
+    belief.hear("b", 1, 0.95)
+    assert belief.decision(nobody_else=True) == "ask"
+    belief.ride({2}, from_boarding=True)  # two floors up from the ground floor
+    assert belief.decision(nobody_else=True) == "target"
+
+
+def test_the_ride_clock_alone_decides_when_nobody_answers() -> None:
+    belief = FloorBelief(target=2)
+    belief.ride({2}, from_boarding=True)
+    assert belief.decision(nobody_else=False) == "ask"
+    assert belief.decision(nobody_else=True) == "target"
+    other = FloorBelief(target=2)
+    other.ride({1, 3}, from_boarding=False)  # one floor from 2, up or down: not 2
+    assert other.decision(nobody_else=True) == "other"
+    unsure = FloorBelief(target=2)
+    unsure.ride({2, 0}, from_boarding=False)  # up or down from 1: says nothing
+    assert unsure.decision(nobody_else=True) == "wait"

@@ -186,8 +186,11 @@ class ChallengeResult:
 def _elevator_node(graph: Any, config: ChallengeConfig) -> None:
     spec = config.scenario.elevator
     assert spec is not None
+    # The cab's timing is what the robot knows of the building, as it knows the map: how
+    # long its doors stay shut tells it how far the cab went (ElevatorAction.ride_floors).
     graph.add_node(config.elevator, "elevator", door=list(spec.door), cab=list(spec.cab),
-                   floors=list(spec.floors))
+                   floors=list(spec.floors), travel_time_per_floor=spec.travel_time_per_floor,
+                   door_cycle_time=spec.door_cycle_time)
 
 
 def _check_problem(kb: Any, config: ChallengeConfig) -> None:

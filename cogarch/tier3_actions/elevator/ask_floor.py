@@ -61,6 +61,9 @@ class AskFloorAction(ElevatorAction):
         ruled_out = {int(last)} if last is not None else (
             {int(node["boarded_floor"])} if node.get("boarded_floor") is not None else set())
         self.belief = FloorBelief(self.floor, frozenset(ruled_out))
+        ride = self.ride_floors()
+        if ride is not None:
+            self.belief.ride(*ride)
         self._asked: list[str] = []            # speakers who answered or were asked
         self._asked_points: list[Point] = []   # where they stood
         self._riders = [(float(p[0]), float(p[1])) for p in node.get("riders_seen") or []]
@@ -183,6 +186,8 @@ class AskFloorAction(ElevatorAction):
             self._votes_seen, self._asked_since_vote = votes, 0
         decision = self.belief.decision(nobody_else)
         if decision == "target":
+            self.note_floor_here(self.floor)
+            self.graph.update_node(self.elevator_symbol(), last_stop_floor=self.floor)
             self.recognitions.append((self.now, self.floor))
             self.dialogue.say(f"Floor {self.floor}, this is my floor. Thank you!")
             self.succeed()
@@ -194,6 +199,11 @@ class AskFloorAction(ElevatorAction):
             self.dialogue.say((f"Floor {other}, thank you. " if other is not None else
                                "Thank you. ") + f"Mine is floor {self.floor}.")
             self.end_stop(other)
+            self.note_floor_here(other)
+            if self.people_in_cab():
+                # The robot cannot see the buttons: its floor may have been served while it
+                # was not looking, or never pressed. Riders are here to ask again.
+                self.retract("floor_requested", self.arguments[1], self.arguments[2])
             self.abort(f"this is floor {other}, not floor {self.floor}" if other is not None
                        else f"this is not floor {self.floor}")
             return True

@@ -16,6 +16,52 @@ from cogarch.tier3_actions.symbols import heading_error, robot_pose
 from cogarch.tier4_skills.dialogue.understanding import Reading, understand
 
 
+class DoorwayBlock:
+    """The robot's way through the cab's doorway is blocked: since when, and when it last
+    asked for room (``enter_elevator`` and ``exit_elevator`` share it).
+
+    Args:
+        make_room_after: seconds blocked before the robot does something about it.
+        ask_every: seconds between two requests for room.
+    """
+
+    def __init__(self, make_room_after: float, ask_every: float) -> None:
+        self.make_room_after = float(make_room_after)
+        self.ask_every = float(ask_every)
+        self.since: float | None = None
+        self.asked_at = -math.inf
+        self.asked: list[str] = []  # whom, in order
+
+    def clear(self) -> None:
+        """The way is free again."""
+        self.since = None
+
+    def blocked(self, now: float) -> float:
+        """The way is blocked now: seconds it has been so."""
+        if self.since is None:
+            self.since = now
+        return now - self.since
+
+    def must_act(self, now: float) -> bool:
+        """Blocked for ``make_room_after`` seconds (call after :meth:`blocked`)."""
+        return self.since is not None and now - self.since >= self.make_room_after
+
+    def ask_room(self, action: ElevatorAction, text: str, blockers: list[str]) -> bool:
+        """Ask for room if it is time to (again): the blocker asked least recently first,
+        since asking the one who just refused again helps least. True when it asked."""
+        if action.now - self.asked_at < self.ask_every:
+            return False
+        fresh = [b for b in blockers if b not in self.asked]
+        to = fresh[0] if fresh else min(blockers, key=self.asked.index, default=None)
+        if to is not None:
+            if to in self.asked:
+                self.asked.remove(to)
+            self.asked.append(to)
+        action.speak(text, to)
+        self.asked_at = action.now
+        return True
+
+
 class ElevatorAction(ActionComponent):
     """What every elevator action shares: geometry, people, talking, the laser, the KB.
 
@@ -139,6 +185,16 @@ class ElevatorAction(ActionComponent):
                 out.append(node)
         return out
 
+    def people_in_the_doorway(self, depth: float = 0.3) -> list[str]:
+        """Tracked people in the doorway: within ``depth`` of the door line inside the cab
+        or within 0.8 m of it outside (someone there is passing through, or about to)."""
+        assert self.geometry is not None
+        cx, _ = self.geometry.door_centre
+        half = 0.5 * self.geometry.door_width
+        return [node for node, px, py in self.people()
+                if abs(px - cx) <= half + 0.25 and self.geometry.distance_to_door_line(px, py)
+                <= (depth if self.geometry.inside(px, py) else 0.8)]
+
     def people_in_cab(self) -> list[tuple[str, float, float]]:
         assert self.geometry is not None
         return [p for p in self.people() if self.geometry.inside(p[1], p[2], margin=0.1)]
@@ -202,10 +258,58 @@ class ElevatorAction(ActionComponent):
         if view is None:
             return
         node = self.elevator_symbol()
-        attrs = {"doors_seen": "open" if view else "closed", "doors_seen_at": self.now}
+        seen = self.graph.node(node)
+        before, before_at = seen.get("doors_seen"), seen.get("doors_seen_at")
+        watched = before_at is not None and self.now - float(before_at) <= 1.0
+        attrs: dict[str, Any] = {"doors_seen": "open" if view else "closed",
+                                 "doors_seen_at": self.now}
         if not view:
             attrs["doors_closed_seen_at"] = self.now
+            if before == "open":
+                # The doors began to close in view: the ride clock starts (None: missed).
+                attrs["doors_closing_seen_at"] = self.now if watched else None
+        elif before == "closed":
+            # The doors opened: a stop. How long they stayed shut (closing seen and opening
+            # seen) tells how far the cab travelled (:meth:`ride_floors`).
+            closing = seen.get("doors_closing_seen_at")
+            attrs["door_openings"] = int(seen.get("door_openings") or 0) + 1
+            attrs["last_ride_s"] = self.now - float(closing) \
+                if closing is not None and watched else None
+            attrs["doors_closing_seen_at"] = None
         self.graph.update_node(node, **attrs)
+
+    def note_floor_here(self, floor: int | None) -> None:
+        """The floor of the cab at this stop (the doors' latest opening), for the ride clock
+        of the next stop; None: not known."""
+        node = self.graph.node(self.elevator_symbol())
+        self.graph.update_node(self.elevator_symbol(), floor_known=None if floor is None else
+                               [int(node.get("door_openings") or 0), int(floor)])
+
+    def ride_floors(self) -> tuple[set[int], bool] | None:
+        """Where the cab can be now, by how long its doors stayed shut since the last stop
+        whose floor the robot knows: ({floors}, the last floor was the boarding floor), or
+        None when it cannot tell (a stop between, a closing or opening not seen, a time
+        that fits no whole number of floors: the cab stood idle, doors held).
+
+        The cab's timing (seconds per floor, per door cycle) is what the robot knows of the
+        building, as it knows the map: the elevator node's ``travel_time_per_floor`` and
+        ``door_cycle_time``.
+        """
+        node = self.graph.node(self.elevator_symbol())
+        known, ride = node.get("floor_known"), node.get("last_ride_s")
+        per_floor, cycle = node.get("travel_time_per_floor"), node.get("door_cycle_time")
+        if known is None or ride is None or per_floor is None or cycle is None:
+            return None
+        if int(known[0]) != int(node.get("door_openings") or 0) - 1:
+            return None
+        travel = float(ride) - 2.0 * float(cycle)
+        n = round(travel / float(per_floor))
+        if n < 1 or abs(travel - n * float(per_floor)) > 0.35 * float(per_floor):
+            return None
+        floors = set(node.get("floors") or [])
+        before = int(known[1])
+        return {f for f in (before + n, before - n) if f in floors}, \
+            node.get("boarded_floor") == before and known[0] == node.get("boarding_opening")
 
     def elevator_note(self, key: str, default: float = -math.inf) -> float:
         value = self.graph.node(self.elevator_symbol()).get(key)

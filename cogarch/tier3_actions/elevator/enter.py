@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.tier3_actions.elevator.base import ElevatorAction
+from cogarch.tier3_actions.elevator.base import DoorwayBlock, ElevatorAction
 from cogarch.tier3_actions.elevator.geometry import Point, floor_number
 from cogarch.tier3_actions.facing import stop, turn_towards
 from cogarch.tier3_actions.symbols import heading_error, pose_in_map
@@ -46,8 +46,7 @@ class EnterElevatorAction(ElevatorAction):
         self.phase = "approach"
         self.spot: Point | None = None
         self.route: list[Point] = []
-        self._blocked_since: float | None = None
-        self._asked_room_at = -math.inf
+        self.block = DoorwayBlock(self.make_room_after, ask_every=4.0)
         self.max_yields = int(max_yields)
         self.yield_distance = float(yield_distance)
         self._yields = 0
@@ -55,9 +54,12 @@ class EnterElevatorAction(ElevatorAction):
     def begin(self) -> None:
         assert self.geometry is not None
         self.phase = "approach"
-        self._blocked_since = None
-        self._asked_room_at = -math.inf
+        self.block = DoorwayBlock(self.make_room_after, ask_every=4.0)
         self._yields = 0
+        self._began_at = self.now
+        self._boarding_opening = int(self.graph.node(self.elevator_symbol()).get(
+            "door_openings") or 0)
+        self._settled_inside = False
         self._riders: dict[tuple[float, float], Point] = {}
         cab_symbol = self.arguments[3]
         x, y, _ = pose_in_map(self.graph, cab_symbol, "cab waypoint")
@@ -89,6 +91,12 @@ class EnterElevatorAction(ElevatorAction):
         # Once in the doorway the robot holds the doors open itself (and sees only its jambs).
         in_doorway = self.geometry.inside(x, y) or \
             self.geometry.distance_to_door_line(x, y) <= 0.2
+        if self.phase in ("approach", "yield") and self.geometry.inside(x, y) and \
+                self.door_view() is False:
+            # The doors closed with the robot in the cab: it rides from where it is (backing
+            # out now would mean getting out at whatever floor the cab stops at next).
+            self.settle()
+            return
         if self.phase == "approach":
             for _, px, py in self.people_in_cab():
                 self._riders[(round(px, 1), round(py, 1))] = (px, py)
@@ -99,24 +107,35 @@ class EnterElevatorAction(ElevatorAction):
                 self.retract("elevator_called", self.arguments[1], self.arguments[4])
                 self.abort("the elevator doors closed before the robot got in")
                 return
-            if self.blocked_ahead(0.12, self.distance_to(self.route[0])):
+            # Someone in the doorway is let through before the robot drives into it.
+            doorway_taken = not self.geometry.inside(x, y) and \
+                self.distance_to(self.geometry.door_centre) <= 1.2 and \
+                bool(self.people_in_the_doorway(0.5))
+            if doorway_taken or self.blocked_ahead(0.12, self.distance_to(self.route[0])):
                 stop(self.runtime)
-                if self._blocked_since is None:
-                    self._blocked_since = self.now
-                if self.now - self._blocked_since >= self.make_room_after and \
-                        self._yields < self.max_yields and self.people_coming_out((x, y)):
+                self.block.blocked(self.now)
+                if not self.block.must_act(self.now):
+                    return
+                if self._yields < self.max_yields and not self.deep_inside((x, y)) and \
+                        self.people_coming_out((x, y)):
                     self.start_yield()
                     return
-                if self.now - self._blocked_since >= self.make_room_after and \
-                        self.now - self._asked_room_at >= 6.0:
-                    blockers = self.nearest(self.people(), (x, y))
-                    self.speak("Excuse me, could you make room for me, please?",
-                               blockers[0] if blockers else None)
-                    self._asked_room_at = self.now
+                if self.deep_inside((x, y)):
+                    # Riders standing in the way: the robot is in, out of the doorway, and
+                    # rides here rather than asking them to shuffle round it.
+                    self.settle()
+                    return
+                blockers = self.nearest(self.people(), (x, y))
+                self.block.ask_room(self, "Excuse me, could you make room for me, please?",
+                                    blockers[:2])
                 return
-            self._blocked_since = None
+            self.block.clear()
             if self.drive_towards(self.route[0], self.speed, tolerance=0.12):
                 self.route.pop(0)
+                if len(self.route) == 1:
+                    # In the doorway: the riders are in view now; a spot clear of them.
+                    self.spot = self.free_spot(self.spot)
+                    self.route = [self.spot]
                 if not self.route:
                     self.phase = "turn"
         if self.phase == "yield":
@@ -125,27 +144,41 @@ class EnterElevatorAction(ElevatorAction):
         if self.phase == "turn":
             if turn_towards(self.runtime, self.geometry.door_centre, tolerance=0.15):
                 # Who was in the cab on the way in: whom to ask for the button without
-                # turning away from the door.
-                self.graph.update_node(self.elevator_symbol(), robot_entered_at=self.now,
+                # turning away from the door. Doors seen closing while the robot was in
+                # already began the ride: the next opening is a new stop.
+                closed = self.elevator_note("doors_closed_seen_at")
+                entered = closed - 0.01 if closed >= self._began_at and self._settled_inside \
+                    else self.now
+                boarded = floor_number(self.arguments[4])
+                self.graph.update_node(self.elevator_symbol(), robot_entered_at=entered,
                                        riders_seen=[list(p) for p in self._riders.values()],
-                                       boarded_floor=floor_number(self.arguments[4]),
-                                       last_stop_floor=None)
+                                       boarded_floor=boarded, last_stop_floor=None,
+                                       boarding_opening=self._boarding_opening,
+                                       floor_known=[self._boarding_opening, boarded])
                 self.succeed()
 
-    def people_coming_out(self, robot: Point) -> list[str]:
-        """Tracked people in the cab or its doorway close ahead of the robot: whoever is
-        there when the robot is blocked on its way in is on their way out (or pinned in the
-        doorway by the robot), and the robot is in their way."""
+    def deep_inside(self, robot: Point) -> bool:
+        """The robot's body is in the cab and clear of the doorway."""
         assert self.geometry is not None
-        cx, cy = self.geometry.door_centre
-        half = 0.5 * self.geometry.door_width
-        out = []
-        for node, px, py in self.people():
-            at_door = self.geometry.inside(px, py, margin=0.1) or (
-                abs(px - cx) <= half + 0.2 and self.geometry.distance_to_door_line(px, py) <= 0.5)
-            if at_door and math.hypot(px - robot[0], py - robot[1]) <= 1.5:
-                out.append(node)
-        return out
+        radius = float(getattr(self.runtime.robot, "radius", 0.27))
+        return self.geometry.inside(*robot) and \
+            self.geometry.distance_to_door_line(*robot) >= radius + 0.3
+
+    def settle(self) -> None:
+        """Ride from here: stop and turn to face the door."""
+        stop(self.runtime)
+        self._settled_inside = True
+        self.route = []
+        self.phase = "turn"
+
+    def people_coming_out(self, robot: Point) -> list[str]:
+        """Tracked people on their way out close ahead of the robot: walking in the cab or
+        its doorway, or standing in the doorway (pinned there by the robot coming in).
+        Riders standing in the cab are not coming out."""
+        assert self.geometry is not None
+        moving = set(self.people_moving_by_the_cab()) | set(self.people_in_the_doorway(0.5))
+        return [node for node, px, py in self.people()
+                if node in moving and math.hypot(px - robot[0], py - robot[1]) <= 1.5]
 
     def start_yield(self) -> None:
         """Let the people out first: back off to a point in front of the door, out of their
@@ -190,7 +223,7 @@ class EnterElevatorAction(ElevatorAction):
             self.route = [self.geometry.door_point(-0.3), self.geometry.door_point(0.45),
                           self.spot]
             self.phase = "approach"
-            self._blocked_since = None
+            self.block.clear()
             self.started_at = self.now
 
     def waiting_for(self) -> str:

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from cogarch.tier3_actions.elevator.base import ElevatorAction
+from cogarch.tier3_actions.elevator.base import DoorwayBlock, ElevatorAction
 from cogarch.tier3_actions.elevator.geometry import Point
 from cogarch.tier3_actions.facing import stop, turn_towards
 from cogarch.tier3_actions.symbols import pose_in_map
@@ -50,21 +50,22 @@ class ExitElevatorAction(ElevatorAction):
         self._ride_spot: Point | None = None
         self.target: Point | None = None
         self.route: list[Point] = []
-        self._blocked_since: float | None = None
-        self._asked_at = -math.inf
+        self.block = DoorwayBlock(make_room_after, ask_every=3.0)
+        self._lane = 0.0
+        self._lane_at = -math.inf
 
     def begin(self) -> None:
         assert self.geometry is not None
         x, y, _ = pose_in_map(self.graph, self.arguments[3], "entrance waypoint")
         self.target = (x, y)
         self.route = [self.geometry.door_point(0.45), self.geometry.door_point(-0.3), (x, y)]
-        self._blocked_since = None
+        self.block = DoorwayBlock(self.make_room_after, ask_every=3.0)
+        self._lane, self._lane_at = 0.0, -math.inf
         self.phase = "out"
         self._backoffs = 0
         rx, ry, _ = self.pose()
         self._ride_spot = (rx, ry)
         self.dialogue.say("Please, let me exit.")
-        self._asked_at = self.now
         self._calm_since: float | None = None
 
     def _stop_is_over(self) -> None:
@@ -101,24 +102,72 @@ class ExitElevatorAction(ElevatorAction):
             return
         if not out and self.blocked_ahead(0.12, self.distance_to(self.route[0])):
             stop(self.runtime)
-            if self._blocked_since is None:
-                self._blocked_since = self.now
-            blocked_for = self.now - self._blocked_since
-            if blocked_for >= self.make_room_after and self._backoffs < self.max_backoffs \
-                    and self.geometry.inside(x, y) and self.in_the_way((x, y)):
+            self.block.blocked(self.now)
+            blockers = self.in_the_way((x, y))
+            if self.block.must_act(self.now) and self._backoffs < self.max_backoffs \
+                    and self.geometry.inside(x, y) and self.coming_in(blockers):
                 self.start_back_off()
                 return
-            if self.now - self._asked_at >= 5.0:
-                blockers = self.in_the_way((x, y))
-                self.speak("Excuse me, could you make room, please? I need to get out.",
-                           blockers[0] if blockers else None)
-                self._asked_at = self.now
+            if self.block.must_act(self.now) and self.try_another_lane((x, y)):
+                return
+            # Riders standing in front of the robot: ask them (the one asked least recently
+            # first) to make room, again and again; backing off would not move them.
+            if self.block.since is not None and self.now - self.block.since >= 0.5:
+                self.block.ask_room(self, "Excuse me, could you make room, please? I need to "
+                                          "get out.", blockers)
             return
-        self._blocked_since = None
+        self.block.clear()
         if self.drive_towards(self.route[0], self.speed, tolerance=0.15):
             self.route.pop(0)
             if not self.route:
                 self.succeed()
+
+    def coming_in(self, blockers: list[str]) -> bool:
+        """Someone in the way stands in the doorway or walks into the cab: on their way in
+        (riders standing in the cab are not, nor riders the robot nudges towards the door,
+        and backing off does not move them)."""
+        assert self.geometry is not None
+        dx, dy = self.geometry.door_point(1.0)
+        cx, cy = self.geometry.door_centre
+        inward = (dx - cx, dy - cy)
+        coming = set(self.people_in_the_doorway(0.3))
+        for node in self.people_moving_by_the_cab():
+            vx, vy = (self.graph.node(node).get("velocity") or (0.0, 0.0))[:2]
+            if vx * inward[0] + vy * inward[1] > 0.1:
+                coming.add(node)
+        return any(b in coming for b in blockers)
+
+    def try_another_lane(self, robot: Point) -> bool:
+        """Blocked by riders standing in front: head for the side of the doorway farthest
+        from them, when the doorway leaves room for the robot there. True when the route
+        changed."""
+        assert self.geometry is not None and self.target is not None
+        radius = float(getattr(self.runtime.robot, "radius", 0.27))
+        slack = 0.5 * self.geometry.door_width - radius - 0.05
+        if slack <= 0.02 or self.now - self._lane_at < 3.0:
+            return False
+        self._lane_at = self.now
+        (x1, y1, x2, y2) = self.geometry.door
+        length = math.hypot(x2 - x1, y2 - y1) or 1.0
+        ux, uy = (x2 - x1) / length, (y2 - y1) / length
+        people = [(px, py) for _, px, py in self.people() if self.geometry.inside(px, py, 0.3)]
+
+        def lane(offset: float, depth: float) -> Point:
+            px, py = self.geometry.door_point(depth)  # type: ignore[union-attr]
+            return (px + offset * ux, py + offset * uy)
+
+        def clearance(offset: float) -> float:
+            a, b = lane(offset, 0.45), lane(offset, -0.3)
+            return min((min(math.hypot(a[0] - px, a[1] - py), math.hypot(b[0] - px, b[1] - py))
+                        for px, py in people), default=math.inf)
+
+        best = max((-slack, 0.0, slack), key=clearance)
+        if clearance(best) < radius + 0.25 or best == self._lane:
+            return False
+        self._lane = best
+        self.route = [lane(best, 0.45), lane(best, -0.3), self.target]
+        self.block.clear()
+        return True
 
     def in_the_way(self, robot: Point) -> list[str]:
         """Tracked people between the robot and the hall, close ahead: riders standing in
@@ -173,11 +222,12 @@ class ExitElevatorAction(ElevatorAction):
             self._clear_since = self.now
         if self.now - self._clear_since >= 1.5:
             self.dialogue.say("Please, let me exit.")
-            self._asked_at = self.now
+            self.block.asked_at = self.now
             self.route = [self.geometry.door_point(0.45), self.geometry.door_point(-0.3),
                           self.target]  # type: ignore[list-item]
             self.phase = "out"
-            self._blocked_since = None
+            self.block.clear()
+            self._lane = 0.0
             self.started_at = self.now  # a fresh time budget for the way out
 
     def blocked_behind(self, clearance: float) -> bool:

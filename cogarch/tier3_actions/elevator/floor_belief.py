@@ -10,6 +10,10 @@ weighs every source of this stop:
 - floors the stops rule out: the cab has moved since the last stop judged, so it is not at
   the floor of that stop (nor, at the first stop, at the floor the robot boarded on); an
   answer naming one of them counts for little;
+- the ride clock: how long the doors stayed shut since the last stop whose floor the robot
+  knows gives the floors travelled (the cab's timing is known, as the map is), so the floor
+  up or down from there; it cannot tell up from down, nor an idle cab from a moving one
+  beyond a time that fits no whole number of floors;
 - the cab's own announcements ("Floor three."), when the robot hears any: a source as good
   as a person's confident answer, never wrong about the floor but possibly misheard.
 
@@ -25,6 +29,8 @@ from dataclasses import dataclass, field
 #: Weight of a confident source; a decision needs ``AGREEING`` of them.
 ONE_SOURCE = 0.75
 AGREEING = 1.5
+#: Weight of the ride clock when the floor it counts from was decided from people's answers.
+RIDE_FROM_ANSWERS = 0.6
 #: Weight left to an answer that names a floor the stops rule out.
 IMPLAUSIBLE = 0.3
 
@@ -46,6 +52,17 @@ class FloorBelief:
         """One source's latest word: ``floor`` named (None: "not your floor")."""
         weight = confidence * (IMPLAUSIBLE if floor in self.ruled_out else 1.0)
         self.votes[source] = (floor, weight)
+
+    def ride(self, floors: set[int], from_boarding: bool) -> None:
+        """How far the cab went since the last stop of known floor: it is at one of
+        ``floors`` (the floor before plus or minus the floors travelled). A source as good as
+        one confident person when the floor before was the boarding floor (certain), a
+        little less when people said it."""
+        weight = ONE_SOURCE if from_boarding else RIDE_FROM_ANSWERS
+        if len(floors) == 1:
+            self.votes["ride"] = (next(iter(floors)), weight)
+        elif floors and self.target not in floors:
+            self.votes["ride"] = (None, weight)
 
     def support(self) -> tuple[float, float, int | None]:
         """(weight for the target, weight against it, the other floor most named)."""
