@@ -44,6 +44,7 @@ class AskPressAction(ElevatorAction):
     def tick(self) -> None:
         text = f"Could you please press the button for floor {self.floor}?"
         for heard, reading in self.new_readings("request"):
+            self.search.answered(heard.speaker)
             verdict = self.judge_request(heard, reading, text)
             if verdict == "agreed":
                 self.dialogue.say("Thank you!")

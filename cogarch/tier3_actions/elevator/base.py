@@ -31,10 +31,21 @@ class DoorwayBlock:
         self.since: float | None = None
         self.asked_at = -math.inf
         self.asked: list[str] = []  # whom, in order
+        self.clear_since: float | None = None
 
     def clear(self) -> None:
         """The way is free again."""
         self.since = None
+
+    def clear_for(self, now: float, busy: bool, hold: float = 1.5) -> bool:
+        """While backed off: True once the doorway has been clear (not ``busy``) for
+        ``hold`` seconds, time to go again."""
+        if busy:
+            self.clear_since = None
+            return False
+        if self.clear_since is None:
+            self.clear_since = now
+        return now - self.clear_since >= hold
 
     def blocked(self, now: float) -> float:
         """The way is blocked now: seconds it has been so."""

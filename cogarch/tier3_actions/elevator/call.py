@@ -40,6 +40,7 @@ class CallElevatorAction(ElevatorAction):
         request = (f"Excuse me, could you please press the elevator button for floor "
                    f"{self.floor}? I am not allowed to press it myself.")
         for heard, reading in self.new_readings("request"):
+            self.search.answered(heard.speaker)
             verdict = self.judge_request(heard, reading, request)
             if verdict == "agreed":
                 self.succeed()

@@ -21,10 +21,13 @@ class EnterElevatorAction(ElevatorAction):
     it is through, the action fails and ``doors_open`` and ``elevator_called`` are retracted
     (the call was served), so the replan asks for the cab again.
 
-    When it is blocked by people in the cab or its doorway (on their way out, or pinned in
-    the doorway by the robot itself), it says "after you", backs off in front of the door and
-    comes back once the doorway has been clear for a moment (at most ``max_yields`` times;
-    after that it asks for room).
+    When it is blocked by people on their way out (walking in the cab or its doorway, or
+    standing in the doorway, pinned there by the robot itself), it says "after you", backs
+    off in front of the door and comes back once the doorway has been clear for a moment (at
+    most ``max_yields`` times; after that it asks for room). Riders standing where they like
+    are not on their way out: once the robot is in the cab and clear of the doorway, blocked
+    by them, it rides where it is. Doors seen closing with the robot in the cab mean the ride
+    has begun: it rides where it is too (backing out would put it out at the next stop).
 
     Args:
         speed: m/s while driving in.
@@ -189,7 +192,7 @@ class EnterElevatorAction(ElevatorAction):
         self._yields += 1
         self._yield_point = self.geometry.door_point(-self.yield_distance)
         self._yield_reached = False
-        self._yield_clear_since: float | None = None
+        self.block.clear_since = None
         self._yield_started = self.now
 
     def step_yield(self) -> None:
@@ -212,12 +215,7 @@ class EnterElevatorAction(ElevatorAction):
             abs(px - self.geometry.door_centre[0]) <= 0.5 * self.geometry.door_width + 0.2
             and not self.geometry.inside(px, py, margin=-0.3)
             for _, px, py in self.people())
-        if busy:
-            self._yield_clear_since = None
-            return
-        if self._yield_clear_since is None:
-            self._yield_clear_since = self.now
-        if self.now - self._yield_clear_since >= 1.5:
+        if self.block.clear_for(self.now, busy):
             # Back in: a fresh spot (the riders moved) and a fresh time budget.
             self.spot = self.free_spot(self.spot)
             self.route = [self.geometry.door_point(-0.3), self.geometry.door_point(0.45),

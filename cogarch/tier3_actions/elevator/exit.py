@@ -194,7 +194,7 @@ class ExitElevatorAction(ElevatorAction):
         self.phase = "back_off"
         self._backoffs += 1
         self._back_off_reached = False
-        self._clear_since: float | None = None
+        self.block.clear_since = None
         self._back_off_started = self.now
 
     def step_back_off(self) -> None:
@@ -215,12 +215,7 @@ class ExitElevatorAction(ElevatorAction):
         x, y, _ = self.pose()
         busy = bool(self.people_moving_by_the_cab()) or bool(self.in_the_way((x, y)) and
                                                              self.blocked_ahead(0.5))
-        if busy:
-            self._clear_since = None
-            return
-        if self._clear_since is None:
-            self._clear_since = self.now
-        if self.now - self._clear_since >= 1.5:
+        if self.block.clear_for(self.now, busy):
             self.dialogue.say("Please, let me exit.")
             self.block.asked_at = self.now
             self.route = [self.geometry.door_point(0.45), self.geometry.door_point(-0.3),

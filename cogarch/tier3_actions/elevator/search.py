@@ -20,6 +20,8 @@ class HelperSearch:
     moment, so the robot remembers where it saw people during the search, turns to the best
     one (by ``rank``) until the tracker has them again, and addresses that track. A refusal
     or no answer moves on to the next; when everyone was asked, it looks around again.
+    Someone who ignored the robot twice (no answer at all) is not asked again: people who
+    walk about would otherwise look like someone new at every round.
 
     Args:
         action: the elevator action searching.
@@ -40,14 +42,24 @@ class HelperSearch:
         self._looking = list(self.look_headings)
         self._facing_since: float | None = None
         self.target: Point | None = None
+        self.asked_nodes: set[str] = set()     # this round
+        self.ignored: dict[str, int] = {}      # node -> questions left unanswered
+        self._last_asked: str | None = None
+        self._answered = False
+
+    def answered(self, node: str) -> None:
+        """Someone answered (the action tells the search, whatever the answer)."""
+        if node == self._last_asked:
+            self._answered = True
 
     def remember(self) -> None:
         for node, x, y in self.action.people():
             self.seen[node] = (x, y)
 
     def _candidates(self) -> list[Point]:
-        points = [p for p in self.seen.values()
-                  if all(math.hypot(p[0] - a[0], p[1] - a[1]) > 0.5 for a in self.asked)]
+        points = [p for node, p in self.seen.items()
+                  if node not in self.asked_nodes and self.ignored.get(node, 0) < 2 and
+                  all(math.hypot(p[0] - a[0], p[1] - a[1]) > 0.5 for a in self.asked)]
         # One point per person: tracks of one body may have been renamed while turning.
         unique: list[Point] = []
         for p in sorted(points, key=self.rank):
@@ -58,6 +70,9 @@ class HelperSearch:
     def step(self, text: str) -> None:
         """Look, face or ask; call every tick while no question is pending."""
         action = self.action
+        if self._last_asked is not None and not self._answered:
+            self.ignored[self._last_asked] = self.ignored.get(self._last_asked, 0) + 1
+        self._last_asked = None
         self.remember()
         if self._looking:
             x, y, _ = action.pose()
@@ -75,7 +90,7 @@ class HelperSearch:
                 if action.now - self._round_over < self.pause:
                     return
                 self._round_over = None
-                self.asked, self.seen = [], {}
+                self.asked, self.seen, self.asked_nodes = [], {}, set()
                 self._looking = list(self.look_headings)
                 if not self._looking:  # nowhere to look: speak to whoever hears
                     action.ask(text, None)
@@ -94,6 +109,8 @@ class HelperSearch:
         if visible:
             node = min(visible, key=lambda v: math.hypot(v[1] - target[0], v[2] - target[1]))[0]
             self.asked.append(target)
+            self.asked_nodes.add(node)
+            self._last_asked, self._answered = node, False
             action.ask(text, node)
         elif action.now - self._facing_since > 1.5:  # they left: forget them
             self.asked.append(target)
