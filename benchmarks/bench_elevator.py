@@ -51,6 +51,9 @@ def sweep(seeds: range, world: str = "less_helpful", faults: tuple[str, ...] = (
             failures.append((seed, reason))
             if echo:
                 print(f"  seed {seed}: {reason}", flush=True)
+        elif echo:
+            print(f"  seed {seed}: ok, simulated {sims[-1]:.0f} s, wall {walls[-1]:.1f} s",
+                  flush=True)
     n = len(walls)
     return {"runs": n, "successes": n - len(failures), "rate": 100.0 * (n - len(failures)) / n,
             "failures": failures, "crashes": crashes, "walls": walls, "sims": sims}
