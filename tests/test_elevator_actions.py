@@ -323,3 +323,18 @@ def test_enter_elevator_rides_where_it_is_when_riders_stand_in_its_way() -> None
     assert geometry is not None and geometry.inside(world.robot.x, world.robot.y)
     assert geometry.distance_to_door_line(world.robot.x, world.robot.y) >= 0.5
 
+
+
+def test_exit_elevator_asks_standing_riders_to_make_room_and_does_not_back_off() -> None:
+    # A rider who ignores the robot stands between it and the doorway: backing off would
+    # not move them, so the robot asks again and again (nobody else to ask here).
+    runtime, world, kb = scene([person("stander", -2.77, -2.1, compliance=0.0,
+                                       reaction="impassive")], start="wp_end")
+    in_cab(world, -2.77, -3.2, 1.57)
+    action = ExitElevatorAction(timeout=14.0, let_out_time=0.5)
+    feedback = run(runtime, action, ("tiago", "main_elevator", "wp_elevator", "wp_elevator_door",
+                                     "floor_0"))
+    said = robot_said(runtime)
+    assert feedback.status is ActionStatus.FAILED
+    assert not any("after you" in t for t in said), said
+    assert sum("make room" in t for t in said) >= 2, said
