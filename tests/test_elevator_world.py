@@ -151,7 +151,7 @@ def test_fault_first_request_unanswered_then_refused(config):
 def test_the_less_helpful_world_varies_and_the_helpful_one_is_as_before(config):
     from cogarch.sim.people_sensor import FER2013_CONFUSION
 
-    less, helpful = build_world(config, 3), build_world(config, 3, world="helpful")
+    less, helpful = build_world(config, 3, world="less_helpful"), build_world(config, 3)
     assert less.world == "less_helpful" and helpful.world == "helpful"
     assert less.scenario.people_sensor.mood_confusion == FER2013_CONFUSION
     assert helpful.scenario.people_sensor.mood_confusion is None

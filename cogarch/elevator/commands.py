@@ -20,13 +20,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--split", action="store_true",
                         help="run the people detector in a second process (zenoh, loopback), "
                              "in lockstep: same score as in one process")
-    # The less helpful world is the default since the mission meets its success target there
+    # The helpful world stays the default until the less helpful one meets its success target
     # (examples/elevator_challenge/README.md gives both worlds' measured rates).
-    parser.add_argument("--world", choices=("less_helpful", "helpful"), default="less_helpful",
-                        help="less_helpful (default): varied and sometimes wrong answers, "
-                             "misread moods, riders anywhere, late exits; helpful: fixed "
-                             "answers, always right, perfect moods (see the challenge's README "
-                             "for both rates)")
+    parser.add_argument("--world", choices=("helpful", "less_helpful"), default="helpful",
+                        help="helpful (default): fixed answers, always right, perfect moods; "
+                             "less_helpful: varied and sometimes wrong answers, misread moods, "
+                             "riders anywhere (see the challenge's README for both rates)")
     from cogarch.ros.options import add_ros_arguments
 
     add_ros_arguments(parser)

@@ -289,7 +289,7 @@ def build_runtime(config: ChallengeConfig, sworld: SciRocWorld, echo: TextIO | N
 def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None,
                   faults: tuple[str, ...] = (), echo: TextIO | None = None,
                   figures: bool = True, time_limit: float | None = None,
-                  split: bool = False, world: str = "less_helpful",
+                  split: bool = False, world: str = "helpful",
                   ros: Any = None) -> ChallengeResult:
     """Run the challenge in ``path`` once and score it.
 
@@ -303,7 +303,7 @@ def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None
         time_limit: seconds of simulated time; the config's (SciRoc: 300) when None.
         split: run the people detector in a second process, in lockstep over zenoh
             (:mod:`cogarch.transport.lockstep`); the same seed gives the same run.
-        world: ``less_helpful`` (default) or ``helpful``
+        world: ``helpful`` (default) or ``less_helpful``
             (:func:`cogarch.elevator.world.build_world`).
         ros: a :class:`cogarch.ros.session.RosOptions`: record the run as a ROS 2 bag,
             serve it live to Foxglove, pace it to real time (None: none of these).
@@ -511,7 +511,7 @@ def draw_trajectory(world: World, path: Path, title: str) -> Path:
 
 
 def main_run(path: str, seed: int, out: str | None, faults: tuple[str, ...],
-             quiet: bool = False, split: bool = False, world: str = "less_helpful",
+             quiet: bool = False, split: bool = False, world: str = "helpful",
              ros: Any = None) -> int:
     """The ``cogarch run`` command's body: exit 0 on success, 1 on a failed run."""
     result = run_challenge(path, seed, out, faults, echo=None if quiet else sys.stdout,

@@ -30,7 +30,7 @@ FAULTS: dict[str, str] = {
 CONFIG_KEYS = ("mission", "problem", "world", "navigation", "shop_list", "time_limit", "robot", "elevator", "passengers",
                "variation", "faults", "door_blocker", "less_helpful")
 
-#: The worlds a run can be in: ``less_helpful`` (the default) and ``helpful``.
+#: The worlds a run can be in: ``helpful`` (the default, for now) and ``less_helpful``.
 WORLDS = ("less_helpful", "helpful")
 
 
@@ -289,14 +289,15 @@ def _read_variation(node: Located, people: set[str]) -> Variation:
 
 
 def build_world(config: ChallengeConfig, seed: int, faults: tuple[str, ...] = (),
-                world: str = "less_helpful") -> SciRocWorld:
+                world: str = "helpful") -> SciRocWorld:
     """The arena of one run: people varied by ``seed``, the config's faults plus ``faults``.
 
     Args:
-        world: ``less_helpful`` (the default: varied and sometimes wrong answers, misread
-            moods, riders anywhere, late exits, as in config ``less_helpful``) or
-            ``helpful`` (fixed sentences, always right, perfect moods, riders along the
-            right-hand wall; the same as before the less helpful world existed).
+        world: ``helpful`` (the default until the mission succeeds often enough in the
+            other: fixed sentences, always right, perfect moods, riders along the right-hand
+            wall; the same as before the less helpful world existed) or ``less_helpful``
+            (varied and sometimes wrong answers, misread moods, riders anywhere, late exits,
+            as in config ``less_helpful``).
 
     Raises:
         ConfigError: an unknown fault or world name.

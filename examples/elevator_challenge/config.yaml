@@ -23,8 +23,8 @@ variation:                       # what changes from seed to seed
 faults: []                       # add with --fault: doors_stay_closed, door_blocked, no_press, no_answer
 door_blocker: waiting_back       # who stands in the doorway in the door_blocked variant
 
-# The default world is less helpful than a simulator needs to be (`--world helpful` has
-# none of this; see the README for both rates):
+# `--world less_helpful` makes the arena less helpful than a simulator needs to be (the
+# helpful world, the default for now, has none of this; see the README for both rates):
 less_helpful:
   varied_replies: true           # people answer in varied wording (cogarch/sim/replies.yaml)
   wrong_floor_rate: [0.0, 0.15]  # each seed draws how often people are wrong about the floor
