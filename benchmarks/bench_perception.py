@@ -55,6 +55,25 @@ def _median_seconds(fn, repeats: int) -> tuple[float, float]:  # type: ignore[no
     return statistics.median(cpu), statistics.median(wall)
 
 
+def _mean_over_sweeps(cache: Path, frame: np.ndarray, interval: int,
+                      sweeps: int) -> tuple[float, float]:
+    """Mean CPU and wall seconds per frame of the cycling pipeline over whole far sweeps."""
+    from cogarch.tier4_skills.people.camera_pipeline import CameraPeoplePipeline
+    from cogarch.tier4_skills.people.person_detector import make_person_detector
+
+    detector = make_person_detector("ssdlite", models_dir=cache, far_search="cycle",
+                                    far_interval=interval)
+    pipeline = CameraPeoplePipeline(detector, models_dir=cache)
+    calls = len(detector.far_tiles(frame.shape[1], frame.shape[0])) * interval
+    for _ in range(calls):  # warm-up: one whole sweep
+        pipeline.detect(frame)
+    started_cpu, started = time.process_time(), time.perf_counter()
+    for _ in range(calls * sweeps):
+        pipeline.detect(frame)
+    n = calls * sweeps
+    return (time.process_time() - started_cpu) / n, (time.perf_counter() - started) / n
+
+
 def run(quick: bool = False) -> list[dict]:
     import cv2
     import torch
@@ -98,19 +117,25 @@ def run(quick: bool = False) -> list[dict]:
                  "reference": f"wall clock {1 / whole_wall:.1f} fps; person detector alone on "
                               f"this frame {frame_person_s * 1e3:.1f} ms"})
 
-    # A video stream reads one far tile per frame in turn (the tracker bridges the sweep).
-    cycling = CameraPeoplePipeline(make_person_detector("ssdlite", models_dir=cache,
-                                                        far_search="cycle"), models_dir=cache)
-    cycle_s, cycle_wall = _median_seconds(lambda: cycling.detect(frame), repeats)
+    # A video stream reads one far tile every VIDEO_FAR_INTERVAL frames in turn (the tracker
+    # bridges the sweep). Frames with and without a far tile cost differently, so the figure
+    # is the mean over whole sweeps, not a median of single frames.
+    from cogarch.tier4_skills.people.person_detector import VIDEO_FAR_INTERVAL
+
+    sweeps = 1 if quick else 3
+    cycle_s, cycle_wall = _mean_over_sweeps(cache, frame, VIDEO_FAR_INTERVAL, sweeps)
+    every_s, _ = _mean_over_sweeps(cache, frame, 1, sweeps)
     plain = CameraPeoplePipeline(make_person_detector("ssdlite", models_dir=cache,
                                                       far_search="off"), models_dir=cache)
     plain_s, _ = _median_seconds(lambda: plain.detect(frame), repeats)
-    rows.append({"benchmark": "whole pipeline, 640x480, far tiles one per frame (video "
-                              "stream, far_search='cycle', 1 thread, CPU time)",
+    rows.append({"benchmark": f"whole pipeline, 640x480, one far tile every "
+                              f"{VIDEO_FAR_INTERVAL} frames (video stream, far_search='cycle', "
+                              "1 thread, CPU time, mean over whole sweeps)",
                  "measured": round(1 / cycle_s, 1), "unit": "fps", "target": ">= 10 fps",
                  "passed": 1 / cycle_s >= 10,
-                 "reference": f"wall clock {1 / cycle_wall:.1f} fps; without the far pass "
-                              f"{1 / plain_s:.1f} fps"})
+                 "reference": f"wall clock {1 / cycle_wall:.1f} fps; without the far pass (the "
+                              f"detector before) {1 / plain_s:.1f} fps; a far tile every "
+                              f"frame {1 / every_s:.1f} fps"})
 
     gray = cv2.cvtColor(frame, cv2.COLOR_RGB2GRAY)
     boxes = [p.face for p in found if p.face is not None]

@@ -93,6 +93,49 @@ def test_a_standing_person_5_m_away_is_found(vision_models):  # noqa: F811
     assert found >= 5 and found > before
 
 
+def test_a_standing_person_8_m_away_is_found_by_the_enlarged_far_row(vision_models):  # noqa: F811
+    from cogarch.tier4_skills.people.person_detector import SSDLitePersonDetector
+    from cogarch.tier4_skills.people.scenes import iou, scenes
+
+    # 1.7 m at 7-8 m is 110-130 px tall: the 300-pixel far row alone finds about half of them.
+    both = SSDLitePersonDetector(vision_models)
+    full_size_only = SSDLitePersonDetector(vision_models, far_scales=(1.0,))
+    frames = list(scenes((120,), 8, seed=4))
+
+    def found(detector: SSDLitePersonDetector) -> int:
+        return sum(max((iou(s.box, d.box) for d in detector.detect(s.image)), default=0) >= 0.5
+                   for s in frames)
+
+    assert found(both) >= 6 and found(both) > found(full_size_only)
+
+
+def test_far_rows_and_the_cycle_through_their_tiles(vision_models):  # noqa: F811
+    from cogarch.tier4_skills.people.person_detector import SSDLitePersonDetector
+
+    detector = SSDLitePersonDetector(vision_models, far_search="cycle", far_interval=2)
+    tiles = detector.far_tiles(640, 480)
+    sides = sorted({round(t[2] - t[0]) for t in tiles})
+    assert sides == [200, 300] and len(tiles) == 9
+    assert tiles[0][0] == 0 and max(t[2] for t in tiles) == 640
+    runs: list[tuple[float, ...]] = []
+    detector._run = lambda image, tile: runs.append(tile) or []  # type: ignore[method-assign]
+    image = np.zeros((480, 640, 3), np.uint8)
+    for _ in range(2 * len(tiles)):
+        detector.detect(image)
+    # Every call reads the whole view; every second call one far tile, each once a sweep.
+    far_runs = [t for t in runs if t != (0.0, 0.0, 640.0, 480.0)]
+    assert len(runs) == 3 * len(tiles) and sorted(far_runs) == sorted(tiles)
+
+
+@pytest.mark.parametrize("options", [{"far_interval": 0}, {"far_interval": 1.5},
+                                     {"far_scales": ()}, {"far_scales": (1.0, -0.5)}])
+def test_bad_far_options_are_refused(vision_models, options):  # noqa: F811
+    from cogarch.tier4_skills.people.person_detector import SSDLitePersonDetector
+
+    with pytest.raises(ValueError, match="far_"):
+        SSDLitePersonDetector(vision_models, **options)
+
+
 def test_a_wide_image_is_read_in_4_by_3_tiles():
     from cogarch.tier4_skills.people.person_detector import view_tiles
 

@@ -92,7 +92,8 @@ def run_models_status(args: argparse.Namespace) -> int:
 
 def run_perceive(args: argparse.Namespace) -> int:
     from cogarch.tier4_skills.people.camera_pipeline import CameraPeoplePipeline
-    from cogarch.tier4_skills.people.person_detector import make_person_detector
+    from cogarch.tier4_skills.people.person_detector import (VIDEO_FAR_INTERVAL,
+                                                             make_person_detector)
 
     source = Path(args.source)
     if not source.exists():
@@ -110,7 +111,9 @@ def run_perceive(args: argparse.Namespace) -> int:
     elif args.detector != "hog":
         options["models_dir"] = args.models_dir
         if source.suffix.lower() in VIDEO_SUFFIXES and not source.is_dir():
-            options["far_search"] = "cycle"  # one far tile a frame: the sweep spans frames
+            # A far tile every few frames: the sweep spans frames, the tracker bridges it.
+            options["far_search"] = "cycle"
+            options["far_interval"] = VIDEO_FAR_INTERVAL
     pipeline = CameraPeoplePipeline(make_person_detector(args.detector, **options),
                                     models_dir=args.models_dir, face_search=args.face_search)
     records: list[dict[str, Any]] = []

@@ -73,6 +73,11 @@ MAX_VIEW_ASPECT = 4 / 3
 #: The SSD graph keeps nothing under this score (its post-processing threshold), so a lower
 #: ``score_threshold`` would change nothing.
 SSDLITE_SCORE_FLOOR = 0.3
+#: Frames per far tile on a video stream (``far_search="cycle"``): a far tile on every frame
+#: doubles the network's work per frame; every second frame adds half, which keeps a 640 x 480
+#: frame within the 10 fps budget (docs/people.md, Speed) while a sweep of the nine far tiles
+#: takes 18 frames (1.8 s at 10 fps), within the tracker's 2 s before it forgets someone.
+VIDEO_FAR_INTERVAL = 2
 
 
 class SSDLitePersonDetector:
@@ -86,13 +91,18 @@ class SSDLitePersonDetector:
       a 640 x 480 frame), each squeezed to 300 x 300 as the model was trained. It finds
       people taller than about half the frame; a 1451 x 512 panorama is no longer squeezed
       to a third of its width.
-    - far people: one row of overlapping 300 x 300 tiles read at their own pixels
-      (``far_scale`` 1), centred on the row where a far standing person's box lies
-      (``far_centre``, a share of the image height: just below the horizon of a level head
-      camera, since the camera is lower than a person's head). The network misses people
-      under about 100 pixels in its input, which a 640 x 480 frame squeezed to 300 x 300
-      makes of anyone shorter than about 220 px (3 m away); read at full size, people from
-      about 120 px (7 m) up are found.
+    - far people: rows of overlapping square tiles, one row per entry of ``far_scales``
+      (image pixels per network input pixel: 1 reads a 300 x 300 tile at its own pixels,
+      2/3 reads a 200 x 200 tile enlarged to 300 x 300), centred on the row where a far
+      standing person's box lies (``far_centre``, a share of the image height: just below
+      the horizon of a level head camera, since the camera is lower than a person's head).
+      The network finds a person well only when they fill most of what it reads, whatever
+      their size in pixels: on the benchmark's scenes of people 90-240 px tall, a tile 1.2
+      times the person's height found 93-100 % of them, 1.5 times 83-93 %, 2.5 times
+      37-70 %. A 640 x 480
+      frame squeezed to 300 x 300 makes anyone shorter than about 220 px (3 m away) too small
+      a part of it; the 300-pixel row suits people of about 170-250 px (4-6 m), the 200-pixel
+      row people of about 100-170 px (6-9 m).
 
     Boxes of both passes are merged by non-maximum suppression; a far-pass box cut by its
     tile's edge inside the image, or lying mostly inside a whole-view box, is a piece of a
@@ -102,11 +112,13 @@ class SSDLitePersonDetector:
         models_dir: the models cache (default: $COGARCH_MODELS_DIR or ~/.cache/cogarch/models).
         score_threshold: lowest score kept, in [SSDLITE_SCORE_FLOOR, 1].
         input_size: network input side in pixels (the model was trained at 300).
-        far_search: "all" reads every far tile on each call; "cycle" one far tile per call
-            in turn (for a video stream: the tracker keeps a far person between sweeps, and a
-            frame costs two network runs instead of four); "off" only the whole view.
+        far_search: "all" reads every far tile on each call; "cycle" one far tile every
+            ``far_interval`` calls, in turn (for a video stream: the tracker keeps a far
+            person between sweeps); "off" only the whole view.
         far_centre: the far tiles' middle row as a share of the image height.
-        far_scale: image pixels per network input pixel in the far tiles (1: full size).
+        far_scales: image pixels per network input pixel, one row of far tiles for each.
+        far_interval: with "cycle", calls per far tile (1: a far tile on every call, costing
+            two network runs a frame; 2: one and a half on average).
         iou_threshold: overlap above which two boxes are one person.
 
     Raises:
@@ -119,7 +131,8 @@ class SSDLitePersonDetector:
     def __init__(self, models_dir: str | os.PathLike[str] | None = None,
                  score_threshold: float = 0.5, input_size: int = 300, *,
                  far_search: str = "all", far_centre: float = 0.55,
-                 far_scale: float = 1.0, iou_threshold: float = 0.5) -> None:
+                 far_scales: tuple[float, ...] = (1.0, 2 / 3), far_interval: int = 1,
+                 iou_threshold: float = 0.5) -> None:
         import cv2
 
         from cogarch.tier4_skills.people.models import person_model_files
@@ -128,18 +141,23 @@ class SSDLitePersonDetector:
         if far_search not in self.FAR_SEARCH_MODES:
             raise ValueError(f"far_search must be one of {self.FAR_SEARCH_MODES}, "
                              f"got '{far_search}'")
-        if not 0.0 <= far_centre <= 1.0 or far_scale <= 0:
-            raise ValueError(f"need 0 <= far_centre <= 1 and far_scale > 0, "
-                             f"got {far_centre}, {far_scale}")
+        far_scales = tuple(far_scales)
+        if not 0.0 <= far_centre <= 1.0 or not far_scales or min(far_scales) <= 0:
+            raise ValueError(f"need 0 <= far_centre <= 1 and far_scales all > 0, "
+                             f"got {far_centre}, {far_scales}")
+        if int(far_interval) != far_interval or far_interval < 1:
+            raise ValueError(f"far_interval must be a whole number >= 1, got {far_interval}")
         files = person_model_files(models_dir)
         self.net = cv2.dnn.readNetFromTensorflow(str(files.frozen_graph), str(files.text_graph))
         self.score_threshold = score_threshold
         self.input_size = input_size
         self.far_search = far_search
         self.far_centre = far_centre
-        self.far_scale = far_scale
+        self.far_scales = far_scales
+        self.far_interval = int(far_interval)
         self.iou_threshold = iou_threshold
         self._next_far = 0
+        self._calls = 0
 
     def detect(self, image: np.ndarray) -> list[Detection]:
         _check_image(image)
@@ -148,9 +166,14 @@ class SSDLitePersonDetector:
                  for d in self._run(image, tile)]
         if self.far_search != "off":
             tiles = self.far_tiles(width, height)
-            if self.far_search == "cycle" and tiles:
-                tiles = [tiles[self._next_far % len(tiles)]]
-                self._next_far += 1
+            if self.far_search == "cycle":
+                due = self._calls % self.far_interval == 0
+                self._calls += 1
+                if tiles and due:
+                    tiles = [tiles[self._next_far % len(tiles)]]
+                    self._next_far += 1
+                else:
+                    tiles = []
             near = [d.box for d in found]
             for tile in tiles:
                 found += [d for d in self._run(image, tile)
@@ -159,15 +182,18 @@ class SSDLitePersonDetector:
         return _suppress(found, self.iou_threshold)
 
     def far_tiles(self, width: int, height: int) -> list[Box]:
-        """The far pass's tiles (x1, y1, x2, y2) for an image of this size."""
-        side = self.input_size * self.far_scale
-        if side * 1.5 >= max(width, height):
-            return []  # a small image: the whole view already reads it near full size
-        side_y = min(side, float(height))
-        top = min(max(0.0, self.far_centre * height - side_y / 2), height - side_y)
-        side_x = min(side, float(width))
-        # Overlap 0.45 of a tile: a far person (about 0.6 as wide as tall) fits whole in one.
-        return [(x, top, x + side_x, top + side_y) for x in _starts(width, side_x, 0.45)]
+        """The far pass's tiles (x1, y1, x2, y2) for an image of this size, row by row."""
+        tiles: list[Box] = []
+        for scale in self.far_scales:
+            side = self.input_size * scale
+            if side * 1.5 >= max(width, height):
+                continue  # the whole view already reads this image near this scale
+            side_y = min(side, float(height))
+            top = min(max(0.0, self.far_centre * height - side_y / 2), height - side_y)
+            side_x = min(side, float(width))
+            # Overlap 0.45 of a tile: a far person (about 0.6 as wide as tall) fits whole in one.
+            tiles += [(x, top, x + side_x, top + side_y) for x in _starts(width, side_x, 0.45)]
+        return tiles
 
     def _run(self, image: np.ndarray, tile: Box) -> list[Detection]:
         import cv2
