@@ -89,7 +89,8 @@ def kernel_modules() -> list[str]:
             "cogarch.sim.people_sensor", "cogarch.tier4_skills.navigation.global_planner",
             "cogarch.tier4_skills.navigation.inflation_layer",
             "cogarch.tier4_skills.navigation.local_planner",
-            "cogarch.tier4_skills.navigation.obstacle_layer"]
+            "cogarch.tier4_skills.navigation.obstacle_layer",
+            "cogarch.tier4_skills.navigation.social_layer"]
 
 
 def _import_kernels() -> list[Any]:

@@ -6,8 +6,8 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from cogarch.kernels import njit
 
+from cogarch.kernels import njit
 #: A wall segment (x1, y1, x2, y2, thickness) in metres.
 Wall = tuple[float, float, float, float, float]
 #: A filled box (xmin, ymin, xmax, ymax) in metres.

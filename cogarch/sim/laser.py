@@ -6,8 +6,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from cogarch.kernels import njit
 
+from cogarch.kernels import njit
 from cogarch.robot import LaserScan
 from cogarch.sim.floor_plan import FloorPlan
 

@@ -6,8 +6,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from cogarch.kernels import njit
 
+from cogarch.kernels import njit
 from cogarch.proxemics import PERSONAL_ZONE_RADIUS
 from cogarch.sim.dialogue_behaviour import DialogueBehaviour
 from cogarch.sim.floor_plan import FloorPlan

@@ -6,8 +6,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from cogarch.kernels import njit
 
+from cogarch.kernels import njit
 from cogarch.sim.floor_plan import FloorPlan
 from cogarch.sim.people import SimPerson
 from cogarch.observations import MOODS, PersonObservation

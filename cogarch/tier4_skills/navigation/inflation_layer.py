@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from cogarch.kernels import njit
 
+from cogarch.kernels import njit
 from cogarch.errors import ConfigError
 from cogarch.tier4_skills.navigation.costmap import (
     INSCRIBED_INFLATED_OBSTACLE,

@@ -19,8 +19,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from cogarch.kernels import njit
 
+from cogarch.kernels import njit
 from cogarch.errors import ConfigError
 from cogarch.tier4_skills.navigation.costmap import (
     INSCRIBED_INFLATED_OBSTACLE,

@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from cogarch.kernels import njit
 
+from cogarch.kernels import njit
 from cogarch.errors import ConfigError
 from cogarch.robot import LaserScan
 from cogarch.tier4_skills.navigation.costmap import (

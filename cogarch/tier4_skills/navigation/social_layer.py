@@ -42,9 +42,9 @@ from collections import OrderedDict
 from collections.abc import Mapping
 
 import numpy as np
-from numba import njit
 
 from cogarch.errors import ConfigError
+from cogarch.kernels import njit
 from cogarch.proxemics import PERSONAL_ZONE_RADIUS, zone_radius_of_belief
 from cogarch.tier4_skills.navigation.costmap import (
     INSCRIBED_INFLATED_OBSTACLE,
