@@ -67,6 +67,12 @@ def one_room(test_data: Path) -> str:
     return (test_data / "scenarios" / "one_room.yaml").read_text()
 
 
+@pytest.fixture(scope="session")
+def to_desk_mission(test_data: Path) -> str:
+    """The text of tests/data/missions/to_desk.yaml: drive to one_room's desk."""
+    return (test_data / "missions" / "to_desk.yaml").read_text()
+
+
 @pytest.fixture
 def corpus(request: pytest.FixtureRequest, test_data: Path) -> Callable[[str], Path]:
     """``corpus("project")`` is tests/data, ``corpus("shared")`` the reference corpus (or a

@@ -88,8 +88,7 @@ def test_ros1_bytes_are_what_rospy_reads_and_writes():
     assert same == {name: True for name in payloads}
 
 
-def test_the_adapter_drives_the_simulator_served_through_rospy(tmp_path, rosmaster):
-    from test_ros2_dds import ROOM
+def test_the_adapter_drives_the_simulator_served_through_rospy(tmp_path, rosmaster, one_room):
 
     from cogarch.ros.ros1_robot import Ros1Node
     from cogarch.ros.ros2_robot import Ros2Robot
@@ -98,7 +97,7 @@ def test_the_adapter_drives_the_simulator_served_through_rospy(tmp_path, rosmast
     from cogarch.sim.world import World
 
     path = tmp_path / "room.yaml"
-    path.write_text(ROOM)
+    path.write_text(one_room)
     world = World.from_scenario(load_scenario(path), 0)
     server_node, robot_node = Ros1Node("r1", name="test_sim"), None
     try:
@@ -145,15 +144,14 @@ def _env() -> dict[str, str]:
 
 
 @pytest.mark.slow  # ~1-2 min: three processes through a rosmaster, a 3.5 m drive at real time
-def test_a_mission_over_ros1_succeeds_and_its_rosbag_replays(tmp_path, rosmaster):
-    from test_ros2_dds import ROOM
-    from test_ros2_e2e import MISSION
+def test_a_mission_over_ros1_succeeds_and_its_rosbag_replays(tmp_path, rosmaster, one_room,
+                                                             to_desk_mission):
 
     from cogarch.cli import main
 
     mission, scenario = tmp_path / "mission.yaml", tmp_path / "room.yaml"
-    mission.write_text(MISSION)
-    scenario.write_text(ROOM)
+    mission.write_text(to_desk_mission)
+    scenario.write_text(one_room)
     bag = tmp_path / "run.bag"
     system_env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
     recorder = subprocess.Popen(

@@ -21,15 +21,6 @@ from cogarch.ros import dds  # noqa: E402
 from cogarch.ros.messages import TYPES, RosError, encode, pose2d, string  # noqa: E402
 from people_support import vision_models  # noqa: E402,F401
 
-ROOM = """
-map: {rooms: [[0, 0, 6, 3]]}
-robot: {start: [1.0, 1.5, 0.0]}
-waypoints:
-  entrance: [1.0, 1.5, 0.0]
-  desk: [4.5, 1.5, 0.0]
-"""
-
-
 def domain() -> int:
     """A domain id of its own for each test (parallel runs do not hear each other)."""
     return random.Random(os.getpid() * 1000 + time.monotonic_ns()).randint(1, dds.MAX_DOMAIN_ID)
@@ -142,14 +133,14 @@ def test_ros2_qos_profiles():
     assert isinstance(latched[Policy.Reliability], Policy.Reliability.Reliable)
 
 
-def _served(tmp_path, rate: float = 1.0):
+def _served(tmp_path, room: str, rate: float = 1.0):
     from cogarch.ros.ros2_robot import Ros2Robot
     from cogarch.ros.sim_server import SimRobotServer
     from cogarch.sim.scenario import load_scenario
     from cogarch.sim.world import World
 
     path = tmp_path / "room.yaml"
-    path.write_text(ROOM)
+    path.write_text(room)
     world = World.from_scenario(load_scenario(path), 0)
     d = domain()
     server_node, robot_node = dds.DdsNode(d, "r1", loopback=True), dds.DdsNode(d, "r1",
@@ -167,8 +158,8 @@ def _until(condition, step, timeout: float = 5.0) -> None:
         time.sleep(0.01)
 
 
-def test_the_adapter_drives_the_served_simulator(tmp_path):
-    world, server, robot = _served(tmp_path)
+def test_the_adapter_drives_the_served_simulator(tmp_path, one_room):
+    world, server, robot = _served(tmp_path, one_room)
     try:
         server.publish_map()  # before the adapter asks: transient local, a late joiner gets it
         occupancy = robot.occupancy_map(timeout=5.0)
@@ -197,13 +188,13 @@ def test_the_adapter_drives_the_served_simulator(tmp_path):
         server.node.close()
 
 
-def test_navigation_stops_and_fails_when_the_robot_goes_silent(tmp_path):
+def test_navigation_stops_and_fails_when_the_robot_goes_silent(tmp_path, one_room):
     from cogarch.clock import SimClock
     from cogarch.ros.ros2_robot import Ros2RobotComponent
     from cogarch.runtime import Runtime
     from cogarch.tier4_skills.navigation.skill import NavigationSkill, NavigationStatus
 
-    world, server, robot = _served(tmp_path)
+    world, server, robot = _served(tmp_path, one_room)
     try:
         server.publish_map()
         runtime = Runtime(clock=SimClock(0.0), robot=robot)
@@ -227,11 +218,11 @@ def test_navigation_stops_and_fails_when_the_robot_goes_silent(tmp_path):
         server.node.close()
 
 
-def test_cli_bad_ros_options(tmp_path, capsys):
+def test_cli_bad_ros_options(tmp_path, capsys, one_room):
     from cogarch.cli import main
 
     scenario = tmp_path / "room.yaml"
-    scenario.write_text(ROOM)
+    scenario.write_text(one_room)
     assert main(["sim", str(scenario), "--ros2", "--domain-id", "999"]) == 2
     assert "0..232" in capsys.readouterr().err
     assert main(["sim", str(scenario), "--ros2", "--rate", "0"]) == 2
@@ -244,11 +235,11 @@ def test_cli_bad_ros_options(tmp_path, capsys):
     assert "--adapter" in capsys.readouterr().err
 
 
-def test_a_missing_robot_is_one_clear_error(tmp_path, capsys):
+def test_a_missing_robot_is_one_clear_error(tmp_path, capsys, one_room):
     from cogarch.cli import main
 
     scenario = tmp_path / "room.yaml"
-    scenario.write_text(ROOM)
+    scenario.write_text(one_room)
     mission = tmp_path / "m.yaml"
     mission.write_text("mission: m\nstates:\n  done: {final: true}\n")
     started = time.monotonic()
@@ -261,8 +252,8 @@ def test_a_missing_robot_is_one_clear_error(tmp_path, capsys):
     assert time.monotonic() - started < 10
 
 
-def test_finite_commands_only(tmp_path):
-    world, server, robot = _served(tmp_path)
+def test_finite_commands_only(tmp_path, one_room):
+    world, server, robot = _served(tmp_path, one_room)
     try:
         with pytest.raises(ValueError):
             robot.send_velocity(math.nan, 0.0)

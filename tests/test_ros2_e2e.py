@@ -15,25 +15,11 @@ import pytest
 
 pytest.importorskip("cyclonedds", reason="ROS 2 over DDS needs cyclonedds (the ros extra)")
 
-from test_ros2_dds import ROOM, domain  # noqa: E402
+from test_ros2_dds import domain  # noqa: E402
 
 from cogarch.mission_runner import run_mission_on_scenario  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-
-MISSION = """
-mission: to_desk
-domain: [topological_navigation]
-states:
-  go:
-    goals: "(robot_at tiago desk)"
-    transitions:
-      - {on: reached, to: succeeded}
-      - {on: failed, to: failed}
-  succeeded: {final: true}
-  failed: {final: true}
-"""
-
 
 def _env() -> dict[str, str]:
     env = dict(os.environ)
@@ -70,10 +56,11 @@ def serve_and_run(tmp_path: Path, mission: Path, scenario: Path, rate: float,
 
 
 @pytest.mark.slow  # ~70 s on a loaded 2-core machine: two processes start, plan and drive 3.5 m
-def test_a_mission_over_dds_reaches_its_goal_as_in_one_process(tmp_path):
+def test_a_mission_over_dds_reaches_its_goal_as_in_one_process(tmp_path, one_room,
+                                                               to_desk_mission):
     mission, scenario = tmp_path / "mission.yaml", tmp_path / "room.yaml"
-    mission.write_text(MISSION)
-    scenario.write_text(ROOM)
+    mission.write_text(to_desk_mission)
+    scenario.write_text(one_room)
     alone = run_mission_on_scenario(mission, scenario, seed=0, figures=False)
     assert alone.success, alone.reason
 

@@ -17,20 +17,6 @@ from cogarch.ros.session import RosOptions  # noqa: E402
 REPO = Path(__file__).resolve().parents[1]
 EXP2 = REPO / "examples" / "paper_experiments" / "exp2_three_moods.yaml"
 
-MISSION = """
-mission: to_desk
-domain: [topological_navigation]
-states:
-  go:
-    goals: "(robot_at tiago desk)"
-    transitions:
-      - {on: reached, to: succeeded}
-      - {on: failed, to: failed}
-  succeeded: {final: true}
-  failed: {final: true}
-"""
-
-
 def read_bag(path: Path) -> dict[str, list[tuple[int, object]]]:
     """Every message by topic, as (log time ns, message), read by rosbags (not the writer)."""
     from rosbags.highlevel import AnyReader
@@ -171,9 +157,9 @@ def test_latched_topics_carry_transient_local_qos(exp2_bag):
         assert decoded.header.frame_id == "base_link" and len(decoded.ranges) > 100
 
 
-def test_a_mission_records_its_state_plan_and_dispatches(tmp_path, one_room):
+def test_a_mission_records_its_state_plan_and_dispatches(tmp_path, one_room, to_desk_mission):
     mission, scenario = tmp_path / "mission.yaml", tmp_path / "room.yaml"
-    mission.write_text(MISSION)
+    mission.write_text(to_desk_mission)
     scenario.write_text(one_room)
     bag_path = tmp_path / "mission.mcap"
     assert main(["mission", str(mission), "--scenario", str(scenario), "--quiet",
