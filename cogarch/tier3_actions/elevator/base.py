@@ -333,12 +333,10 @@ class ElevatorAction(ActionComponent):
             clearance: metres of the way ahead that must be free for the robot's body.
             reach: metres the robot still has to drive; obstacles beyond are not in the way.
         """
-        scan = self.runtime.robot.laser_scan()
-        if scan is None:
+        beams = self.body_and_beams()
+        if beams is None:
             return False
-        radius = float(getattr(self.runtime.robot, "radius", 0.27))
-        angles = scan.angles()
-        ranges = np.asarray(scan.ranges)
+        radius, angles, ranges = beams
         finite = np.isfinite(ranges)
         along = np.where(finite, ranges * np.cos(angles), np.inf)
         lateral = np.where(finite, ranges * np.sin(angles), np.inf)
@@ -347,6 +345,15 @@ class ElevatorAction(ActionComponent):
         past = np.clip(along, 0.0, stretch)
         gap = np.hypot(along - past, lateral)
         return bool(np.any((along > 0.0) & (gap < radius + 0.03)))
+
+    def body_and_beams(self) -> tuple[float, np.ndarray, np.ndarray] | None:
+        """(the robot's radius, beam angles in its frame, ranges) of the latest laser scan,
+        or None before the first scan: what the blocked-way checks read."""
+        scan = self.runtime.robot.laser_scan()
+        if scan is None:
+            return None
+        radius = float(getattr(self.runtime.robot, "radius", 0.27))
+        return radius, scan.angles(), np.asarray(scan.ranges)
 
     def distance_to(self, point: Point) -> float:
         x, y, _ = self.pose()

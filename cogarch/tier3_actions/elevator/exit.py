@@ -227,12 +227,10 @@ class ExitElevatorAction(ElevatorAction):
 
     def blocked_behind(self, clearance: float) -> bool:
         """Something within ``clearance`` of the robot's back."""
-        scan = self.runtime.robot.laser_scan()
-        if scan is None:
+        beams = self.body_and_beams()
+        if beams is None:
             return False
-        radius = float(getattr(self.runtime.robot, "radius", 0.27))
-        angles = scan.angles()
-        ranges = np.asarray(scan.ranges)
+        radius, angles, ranges = beams
         behind = np.abs(np.angle(np.exp(1j * (angles - math.pi)))) <= 0.9
         return bool(np.any(behind & np.isfinite(ranges) & (ranges < radius + clearance)))
 
