@@ -37,6 +37,14 @@ def vision_models() -> Path:
     return cache
 
 
+@pytest.fixture(scope="module")
+def pipeline(vision_models: Path):
+    """The camera people pipeline with the cached models (one per test module)."""
+    from cogarch.tier4_skills.people.camera_pipeline import CameraPeoplePipeline
+
+    return CameraPeoplePipeline(models_dir=vision_models)
+
+
 def rgb(name: str) -> np.ndarray:
     """A scikit-image sample photo as RGB uint8."""
     from skimage import data

@@ -6,18 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from people_support import rgb, vision_models  # noqa: F401 (fixture)
+from people_support import pipeline, rgb, vision_models  # noqa: F401 (fixtures)
 
 cv2 = pytest.importorskip("cv2")
 pytest.importorskip("torch")
 pytest.importorskip("skimage")
-
-
-@pytest.fixture(scope="module")
-def pipeline(vision_models):  # noqa: F811
-    from cogarch.tier4_skills.people.camera_pipeline import CameraPeoplePipeline
-
-    return CameraPeoplePipeline(models_dir=vision_models)
 
 
 def grace_hopper() -> np.ndarray:
