@@ -250,6 +250,11 @@ class FeedFollower:
         retry_interval: seconds between snapshot queries while the writer does not answer.
         query_timeout: seconds to wait for a snapshot reply.
         max_pending: most changes held or queued; more discards them and resynchronises.
+        apply_on_arrival: apply snapshots and changes on the transport's thread as soon as
+            they are checked, instead of waiting for :meth:`poll` (no thread hop: the lowest
+            latency). Only for data no other thread touches unlocked, or that is read under
+            :attr:`apply_lock` (a watcher's or a dashboard's mirror); a runtime's graph is
+            written by its own thread, through :meth:`poll`.
 
     Attributes:
         writer, writer_process: run id and process of the writer followed (None: none yet).
@@ -268,7 +273,8 @@ class FeedFollower:
     def __init__(self, bus: Bus, topic: str, on_snapshot: Callable[[Any], None],
                  on_change: Callable[[Any], None], *, check_change: Check | None = None,
                  check_state: Check | None = None, retry_interval: float = 0.2,
-                 query_timeout: float = 2.0, max_pending: int = 100_000) -> None:
+                 query_timeout: float = 2.0, max_pending: int = 100_000,
+                 apply_on_arrival: bool = False) -> None:
         self.topic = topic
         delta_key, self._snapshot_key, owner_key = feed_keys(topic)
         self.bus = bus
@@ -299,6 +305,10 @@ class FeedFollower:
         self._replies: list[tuple[str, int, Any, int]] = []  # run, seq, state, digest
         self._lock = threading.Lock()
         self._ready = threading.Condition(self._lock)
+        #: Held while snapshots and changes are applied: taken before the inbox is emptied, so
+        #: two threads applying (a delta's and a snapshot reply's) keep the order they came in.
+        self.apply_lock = threading.RLock()
+        self.apply_on_arrival = bool(apply_on_arrival)
         self._querying = False
         self._last_query = -1e9
         self._closed = False
@@ -335,16 +345,23 @@ class FeedFollower:
 
     def poll(self) -> int:
         """Apply every snapshot and change that is ready; returns how many were applied."""
-        with self._lock:
-            items = list(self._inbox)
-            self._inbox.clear()
-            retry = (self._state == _WAITING and not self._querying and self.writer is not None
-                     and time.monotonic() - self._last_query >= self.retry_interval)
-        for kind, value in items:
-            try:
-                (self._on_snapshot if kind == "snapshot" else self._on_change)(value)
-            except Exception as exc:  # noqa: BLE001 - one bad change must not stop the replica
-                self._error(f"applying a {kind} raised {exc!r}")
+        with self.apply_lock:
+            with self._lock:
+                inbox = self._inbox
+                items = list(inbox) if inbox else ()
+                inbox.clear()
+                retry = (self._state == _WAITING and not self._querying
+                         and self.writer is not None
+                         and time.monotonic() - self._last_query >= self.retry_interval)
+            on_change = self._on_change
+            for kind, value in items:
+                try:
+                    if kind == "change":
+                        on_change(value)
+                    else:
+                        self._on_snapshot(value)
+                except Exception as exc:  # noqa: BLE001 - one bad change must not stop it
+                    self._error(f"applying a {kind} raised {exc!r}")
         if retry:
             self._request_snapshot()
         return len(items)
@@ -399,6 +416,11 @@ class FeedFollower:
         except (ValueError, UnicodeDecodeError) as exc:
             self._drop(f"malformed {what}", f"not JSON: {exc}")
             return None
+        if type(message) is dict:  # the hot path: the followed writer's run (checked when its
+            run, seq = message.get("w"), message.get("s")  # token came), a plain int in range
+            if run == self.writer and run is not None and type(seq) is int \
+                    and 0 <= seq <= MAX_SEQ and (body is None or body in message):
+                return run, seq, message
         header = _header(message, body)
         if isinstance(header, str):
             self._drop(f"malformed {what}", header)
@@ -470,6 +492,8 @@ class FeedFollower:
             self._error(collision)
         if need_snapshot:
             self._request_snapshot()
+        elif self.apply_on_arrival:
+            self.poll()
 
     def _take_locked(self, run: str, first: int, changes: list[Any],
                      digest: int) -> tuple[bool, str | None]:
@@ -653,6 +677,8 @@ class FeedFollower:
             self._ready.notify_all()  # let a waiting caller retry
         if collision is not None:
             self._error(collision)
+        elif self.apply_on_arrival:
+            self.poll()
 
     def _accept_locked(self, seq: int, state: Any) -> None:
         self.seq = self.snapshot_seq = seq
@@ -700,10 +726,11 @@ class FeedReplica:
     """
 
     def __init__(self, bus: Bus, topic: str, *, retry_interval: float = 0.2,
-                 max_pending: int = 100_000) -> None:
+                 max_pending: int = 100_000, apply_on_arrival: bool = False) -> None:
         self.feed = FeedFollower(bus, topic, self._load_snapshot, self._apply,
                                  check_change=self._check_change, check_state=self._check_state,
-                                 retry_interval=retry_interval, max_pending=max_pending)
+                                 retry_interval=retry_interval, max_pending=max_pending,
+                                 apply_on_arrival=apply_on_arrival)
 
     def _check_change(self, change: dict[str, Any]) -> str | None:
         return None

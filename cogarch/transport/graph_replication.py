@@ -43,27 +43,28 @@ _applying = threading.local()  # ids of the graphs a replica is writing to, on t
 
 class _replica_writes:  # noqa: N801 - used as a context manager, one per applied change
     """Marks ``graph`` as being written by a replica on this thread (a class: a generator
-    context manager costs several microseconds per change)."""
+    context manager costs several microseconds per change). Re-entrant, so one instance per
+    replica serves every change (a replica applies one change at a time: its apply lock)."""
 
-    __slots__ = ("_id", "_ids")
+    __slots__ = ("_id", "_ids", "_depth")
 
     def __init__(self, graph: KnowledgeGraph) -> None:
         self._id = id(graph)
+        self._depth = 0
 
     def __enter__(self) -> None:
-        ids = getattr(_applying, "ids", None)
-        if ids is None:
-            ids = _applying.ids = set()
-        ids.add(self._id)
-        self._ids = ids
+        if self._depth == 0:
+            ids = getattr(_applying, "ids", None)
+            if ids is None:
+                ids = _applying.ids = set()
+            ids.add(self._id)
+            self._ids = ids
+        self._depth += 1
 
     def __exit__(self, *exc: object) -> None:
-        self._ids.discard(self._id)
-
-
-def _is_replica_write(graph: KnowledgeGraph) -> bool:
-    ids = getattr(_applying, "ids", None)
-    return ids is not None and id(graph) in ids
+        self._depth -= 1
+        if self._depth == 0:
+            self._ids.discard(self._id)
 
 
 def graph_topic(name: str) -> str:
@@ -96,6 +97,7 @@ class GraphPublisher:
         # What the replicas hold, already as JSON: id -> '"id":{attrs}' (the snapshot's entry),
         # id -> type, arcs, child -> tf.
         self._nodes: dict[str, str] = {}
+        self._ids: dict[str, str] = {}   # id -> its JSON, for the ids of nodes updated often
         self._refs: dict[str, str] = {}
         self._arcs: set[tuple[str, str, str]] = set()
         self._tfs: dict[str, str] = {}
@@ -131,17 +133,34 @@ class GraphPublisher:
 
     # ------------------------------------------------------------------------- changes
     def _on_event(self, event: GraphEvent) -> None:
-        if _is_replica_write(self.graph):
+        ids = getattr(_applying, "ids", None)
+        if ids and id(self.graph) in ids:  # a replica's write: not ours to publish
             return
         if self.include is not None and not self.include(event):
             return
         with self.feed.lock:
             if event.element == "node":
+                if event.kind == "update":  # the hot path: a node's new attributes
+                    self._node_update(event.node, event.attrs)  # type: ignore[arg-type]
+                    return
                 self._node_event(event)
             elif event.element == "arc":
                 self._arc_event(event)
             else:
                 self._transform_event(event)
+
+    def _node_update(self, node_id: str, attrs: dict[str, Any]) -> None:
+        try:
+            attrs_json = to_json(attrs)
+        except (TypeError, ValueError):
+            attrs_json = self._encode_attrs(node_id, attrs)  # raises, naming the attributes
+        id_json = self._ids.get(node_id)
+        if id_json is None:
+            id_json = self._ids[node_id] = to_json(node_id)
+        self._nodes[node_id] = f"{id_json}:{attrs_json}"
+        if self._refs:
+            self._refs.pop(node_id, None)
+        self.feed.send(f'{{"k":"node","id":{id_json},"a":{attrs_json}}}')
 
     def _node_event(self, event: GraphEvent) -> None:
         node_id = event.node
@@ -149,6 +168,7 @@ class GraphPublisher:
         if event.kind == "remove":
             self._nodes.pop(node_id, None)
             self._refs.pop(node_id, None)
+            self._ids.pop(node_id, None)
             self.feed.send(f'{{"k":"node-","id":{to_json(node_id)}}}')
             return
         attrs = self._encode_attrs(node_id, event.attrs)
@@ -302,28 +322,41 @@ class GraphReplica(FeedReplica):
         graph: the local graph to write to.
         name: the published graph's name.
         retry_interval: seconds between snapshot queries while the owner does not answer.
+        max_pending: most changes waiting to be applied (more: one resynchronisation).
+        apply_on_arrival: write the graph on the transport's thread as soon as a change is
+            checked, without waiting for :meth:`poll` (the lowest latency: no thread hop).
+            Only for a graph nothing else writes, read under ``replica.feed.apply_lock`` or
+            by one thread that tolerates it (a watcher's mirror); a runtime's graph is
+            written by its own thread, through :meth:`poll` (what :class:`GraphReplication`
+            does).
     """
 
     def __init__(self, bus: Bus, graph: KnowledgeGraph, name: str = "robot", *,
-                 retry_interval: float = 0.2, max_pending: int = 100_000) -> None:
+                 retry_interval: float = 0.2, max_pending: int = 100_000,
+                 apply_on_arrival: bool = False) -> None:
         self.graph = graph
         self.name = name
         self.errors: list[str] = []
         self._nodes: set[str] = set()
         self._arcs: set[tuple[str, str, str]] = set()
         self._tfs: dict[str, str] = {}  # child -> parent, of transforms this replica set
+        self._writing = _replica_writes(graph)
         super().__init__(bus, graph_topic(name), retry_interval=retry_interval,
-                         max_pending=max_pending)
+                         max_pending=max_pending, apply_on_arrival=apply_on_arrival)
 
-    def _check_change(self, change: dict[str, Any]) -> str | None:
-        return check_graph_change(change)
-
-    def _check_state(self, state: dict[str, Any]) -> str | None:
-        return check_graph_state(state)
+    # The checks, called for every received change and snapshot (plain functions: no frame).
+    _check_change = staticmethod(check_graph_change)  # type: ignore[assignment]
+    _check_state = staticmethod(check_graph_state)  # type: ignore[assignment]
 
     # ------------------------------------------------------------------------ applying
     def _apply(self, change: dict[str, Any]) -> None:
-        with _replica_writes(self.graph):
+        with self._writing:
+            if change["k"] == "node":  # the hot path: checked already (check_graph_change)
+                try:
+                    self._put_node(change["id"], change["a"])
+                except GraphError as exc:
+                    self._error(f"change {change} not applied: {exc}")
+                return
             self._apply_one(change)
 
     def _apply_one(self, change: dict[str, Any]) -> None:
@@ -395,7 +428,7 @@ class GraphReplica(FeedReplica):
         nodes: dict[str, dict[str, Any]] = state["nodes"]
         arcs = {tuple(a) for a in state["arcs"]}
         tfs = {tf["c"]: tf for tf in state["tfs"]}
-        with _replica_writes(self.graph):
+        with self._writing:
             graph = self.graph
             for child, parent in list(self._tfs.items()):
                 if tfs.get(child, {}).get("p") != parent:
