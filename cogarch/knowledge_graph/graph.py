@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import fnmatch
-from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
-from typing import Any
+from collections.abc import Callable, Iterator, Mapping
+from types import MappingProxyType
+from typing import Any, NamedTuple
 
 import networkx as nx
 
@@ -20,16 +20,24 @@ class GraphError(CogarchError):
     """A query or change the graph cannot do: unknown node, unconnected frames, type clash."""
 
 
-@dataclass(frozen=True)
-class GraphEvent:
-    """One change of the graph.
+#: The attributes of an event that has none (removals, arcs, transforms): read-only, shared.
+_NO_ATTRS: Mapping[str, Any] = MappingProxyType({})
+
+
+class GraphEvent(NamedTuple):
+    """One change of the graph (immutable).
+
+    A named tuple rather than a frozen dataclass: every change of a graph with listeners makes
+    one, and a frozen dataclass of seven fields cost 14 us to build on the shared machine
+    against about 1 us for this (benchmarks/bench_transport.py: graph replication).
 
     Attributes:
         kind: "add", "update" or "remove".
         element: "node", "arc" (a text arc) or "transform".
         node: the node id, for node events.
         source, target, label: the arc, for arc and transform events (label is None for transforms).
-        attrs: the node's attributes after the change (empty on removal).
+        attrs: the node's attributes after the change (a copy; empty and read-only when the
+            event has none).
     """
 
     kind: str
@@ -38,7 +46,7 @@ class GraphEvent:
     source: str | None = None
     target: str | None = None
     label: str | None = None
-    attrs: dict[str, Any] = field(default_factory=dict)
+    attrs: Mapping[str, Any] = _NO_ATTRS
 
 
 Listener = Callable[[GraphEvent], None]
@@ -82,7 +90,7 @@ class KnowledgeGraph:
                              f"('{data['type']}' -> '{attrs['type']}')")
         data.update(attrs)
         if self._listeners:
-            self._notify(GraphEvent("update", "node", node=node_id, attrs=self.node(node_id)))
+            self._notify(GraphEvent("update", "node", node_id, None, None, None, dict(data)))
 
     def remove_node(self, node_id: str) -> None:
         """Remove a node with all its text and transform arcs."""
