@@ -151,3 +151,19 @@ def test_png_drawing(graph: KnowledgeGraph, tmp_path) -> None:
     out = tmp_path / "graph.png"
     export.draw_png(graph, out)
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_add_nodes_is_add_node_for_each() -> None:
+    graph, events = KnowledgeGraph(), []
+    graph.add_node("robot", "robot", battery=0.5)
+    graph.subscribe(events.append)
+    graph.add_nodes({"p1": {"type": "person", "mood": "neutral"}, "p2": {"type": "person"}})
+    assert graph.node("p1") == {"type": "person", "mood": "neutral"}
+    assert [(e.kind, e.node) for e in events] == [("add", "p1"), ("add", "p2")]
+    graph.add_nodes({"p3": {"type": "person"}, "robot": {"type": "robot", "battery": 0.4}})
+    assert graph.node("robot")["battery"] == 0.4 and graph.has_node("p3")
+    with pytest.raises(GraphError, match="'p4': attributes need a 'type'"):
+        graph.add_nodes({"p4": {"mood": "neutral"}})
+    with pytest.raises(GraphError, match="already exists with type 'robot'"):
+        graph.add_nodes({"robot": {"type": "person"}})
+    assert not graph.has_node("p4")

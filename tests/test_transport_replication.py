@@ -252,3 +252,42 @@ def test_include_publishes_only_the_chosen_events_with_the_nodes_they_need(
     replica.wait_for(publisher.seq, timeout=1.0)
     assert sorted(mirror.nodes()) == ["map", "person_1"]  # map came as a reference
     assert mirror.pose2d("person_1") == pytest.approx((3.0, 1.0, 0.0))
+
+
+def test_a_replica_applying_on_arrival_needs_no_poll_and_keeps_checking(
+        network: InProcessNetwork) -> None:
+    owner_graph, mirror = KnowledgeGraph(), KnowledgeGraph()
+    populate(owner_graph)
+    publisher = GraphPublisher(InProcessBus("owner", network), owner_graph, "robot")
+    bus = InProcessBus("mirror", network)
+    replica = GraphReplica(bus, mirror, "robot", apply_on_arrival=True)
+    assert replica.synced and graph_state(mirror) == graph_state(owner_graph)  # no poll
+    for i in range(50):
+        owner_graph.update_node("person_1", seen=i)
+        assert mirror.node("person_1")["seen"] == i  # in the graph when publish returns
+    with publisher.batch():
+        owner_graph.add_node("person_2", "person", mood="neutral")
+        owner_graph.add_arc("person_2", "kitchen", "near")
+    assert mirror.has_arc("person_2", "kitchen", "near")
+    # A bad change is still refused before it touches the graph.
+    bus.publish("cogarch/feed/graph/robot/delta", json.dumps(
+        {"w": publisher.feed.run, "s": publisher.seq + 1,
+         "c": {"k": "node", "id": "x" * 300, "a": {"type": "person"}}}).encode())
+    assert not mirror.has_node("x" * 300) and replica.feed.dropped["invalid change"] == 1
+    assert replica.poll() == 0
+
+
+def test_a_large_snapshot_is_loaded_with_the_collector_paused_and_it_resumes(
+        network: InProcessNetwork) -> None:
+    import gc
+
+    owner_graph, mirror = KnowledgeGraph(), KnowledgeGraph()
+    owner_graph.add_nodes({f"person_{i}": {"type": "person", "confidence": 0.5,
+                                           "velocity": [0.0, 0.0]} for i in range(5000)})
+    GraphPublisher(InProcessBus("owner", network), owner_graph, "robot")
+    paused: list[bool] = []
+    mirror.subscribe(lambda event: paused.append(gc.isenabled()) if len(paused) < 1 else None)
+    replica = GraphReplica(InProcessBus("mirror", network), mirror, "robot")
+    assert replica.wait_synced(2.0)
+    assert len(mirror) == 5000 and mirror.node("person_7")["velocity"] == [0.0, 0.0]
+    assert paused == [False] and gc.isenabled()

@@ -82,6 +82,35 @@ class KnowledgeGraph:
         if self._listeners:
             self._notify(GraphEvent("add", "node", node=node_id, attrs=self.node(node_id)))
 
+    def add_nodes(self, nodes: Mapping[str, dict[str, Any]]) -> None:
+        """Add many nodes at once: node id -> its attributes, ``type`` included.
+
+        The same as :meth:`add_node` for each (in order, with the same events), in one
+        networkx call for the nodes that are new: a replica loading a 50,000-node snapshot
+        spends half the time of one ``add_node`` each. The attribute dicts are copied.
+
+        Raises:
+            GraphError: an attribute dict without a string ``type`` (nothing is added), or an
+                existing node of another type (the nodes before it are added).
+        """
+        for node_id, attrs in nodes.items():
+            if not isinstance(attrs.get("type"), str):
+                raise GraphError(f"node '{node_id}': attributes need a 'type' (a string), got "
+                                 f"{attrs.get('type')!r}")
+        graph = self._g
+        fresh = [(n, a) for n, a in nodes.items() if n not in graph]
+        if len(fresh) < len(nodes):  # some exist already: one by one, in order
+            for node_id, attrs in nodes.items():
+                self.add_node(node_id, attrs["type"],
+                              **{k: v for k, v in attrs.items() if k != "type"})
+            return
+        graph.add_nodes_from(fresh)
+        if self._listeners:
+            data = graph.nodes
+            for node_id, _ in fresh:
+                self._notify(GraphEvent("add", "node", node_id, None, None, None,
+                                        dict(data[node_id])))
+
     def update_node(self, node_id: str, **attrs: Any) -> None:
         """Change attributes of an existing node (``type`` cannot change)."""
         data = self._node_data(node_id)

@@ -49,6 +49,7 @@ Changes and states are JSON; the adapters (graph, knowledge base) choose what th
 
 from __future__ import annotations
 
+import gc
 import json
 import logging
 import re
@@ -81,6 +82,38 @@ log = logging.getLogger(__name__)
 
 #: A check of a received change or state: None when good, else why it is refused.
 Check = Callable[[Any], "str | None"]
+
+
+#: A snapshot reply at least this large is decoded and loaded with the garbage collector paused.
+LARGE_SNAPSHOT = 256 * 1024
+
+_gc_lock = threading.Lock()
+_gc_pauses = 0
+_gc_was_enabled = False
+
+
+@contextmanager
+def _gc_paused() -> Iterator[None]:
+    """Pause the cyclic garbage collector while a large snapshot is decoded and loaded.
+
+    Building the dicts of 50,000 nodes triggers collections that walk every object made so far
+    again and again: with them paused, a late join's decoding takes half the CPU time and
+    adding the nodes two thirds (benchmarks/bench_transport.py). Nothing of a snapshot is
+    cyclic garbage; the collector resumes, as it was, when the last pause ends.
+    """
+    global _gc_pauses, _gc_was_enabled
+    with _gc_lock:
+        if _gc_pauses == 0:
+            _gc_was_enabled = gc.isenabled()
+            gc.disable()
+        _gc_pauses += 1
+    try:
+        yield
+    finally:
+        with _gc_lock:
+            _gc_pauses -= 1
+            if _gc_pauses == 0 and _gc_was_enabled:
+                gc.enable()
 
 
 def feed_keys(topic: str) -> tuple[str, str, str]:
@@ -359,7 +392,8 @@ class FeedFollower:
                     if kind == "change":
                         on_change(value)
                     else:
-                        self._on_snapshot(value)
+                        with _gc_paused():
+                            self._on_snapshot(value)
                 except Exception as exc:  # noqa: BLE001 - one bad change must not stop it
                     self._error(f"applying a {kind} raised {exc!r}")
         if retry:
@@ -644,6 +678,13 @@ class FeedFollower:
             self._on_query_done()
 
     def _on_snapshot_reply(self, key: str, payload: bytes) -> None:
+        if len(payload) >= LARGE_SNAPSHOT:
+            with _gc_paused():
+                self._take_snapshot_reply(payload)
+        else:
+            self._take_snapshot_reply(payload)
+
+    def _take_snapshot_reply(self, payload: bytes) -> None:
         decoded = self._decode(payload, "snapshot", "state")
         if decoded is None:
             return

@@ -441,11 +441,17 @@ class GraphReplica(FeedReplica):
             for node_id in list(self._nodes):
                 if node_id not in nodes:
                     self._remove_node(node_id)
+            fresh = {}  # nodes this graph has not got: added in one call (a late joiner's)
             for node_id, attrs in nodes.items():
+                if node_id not in graph:
+                    fresh[node_id] = attrs
+                    continue
                 try:
                     self._put_node(node_id, attrs)
                 except GraphError as exc:
                     self._error(f"node '{node_id}' not applied: {exc}")
+            graph.add_nodes(fresh)  # every 'type' is a string: checked by check_graph_state
+            self._nodes.update(fresh)
             for node_id, node_type in state["refs"].items():
                 self._apply_one({"k": "ref", "id": node_id, "t": node_type})
             for source, target, label in sorted(arcs):
