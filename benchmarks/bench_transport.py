@@ -7,12 +7,18 @@ same run and between the same two processes, raw zenoh ``put`` of a payload of t
 a plain subscriber is the reference, and everything is measured twice: plain TCP, and mutual TLS
 with access control (a throw-away CA). Rows:
 
-- latency at 1,000 updates/s (median, p99), graph and raw zenoh, TLS off and on;
+- latency at 1,000 updates/s (median, p99), graph and raw zenoh, TLS off and on: the replica
+  applying each change on the transport's thread (``apply_on_arrival``), and applying it from
+  its own thread woken by the arrival (``feed.wait`` then ``poll``: one thread hop more);
+- where that time goes: a third process (the replica again, its follower's steps wrapped in
+  ``perf_counter_ns`` stamps, so not the latency rows' process) and the owner stamp every
+  update at each step, from ``update_node`` to the change in the replica's graph, both ways;
 - no drops at a sustained 10,000 updates/s; throughput of a burst of 20,000 updates, each
   update its own message, beside raw zenoh puts of the same size sent as fast as they go;
 - the same two with the updates of a tick sent as one message (``GraphPublisher.batch``):
   a burst of 20,000 in ticks of 100, and 10,000/s as 100 ticks/s of 100 updates;
-- a late joiner syncing a 50,000-node graph (from creating the replica to the graph in place);
+- a late joiner syncing a 50,000-node graph (from creating the replica to the graph in place),
+  with its steps, beside a raw zenoh query answered with a payload of the snapshot's size;
 - JSON (orjson, and the json module) against msgpack for the deltas (size, encode + decode
   CPU time), in this process, interleaved, best of three rounds;
 - CPU time per replicated update and for a 50,000-node late join over the in-process bus
@@ -42,6 +48,11 @@ BIG = 50_000
 TICK = 100  # updates per tick in the batched rows
 # Raw reference payloads: 8 bytes send time, 1 byte phase, padding to a real delta's size.
 RAW_LATENCY, RAW_BURST = 0, 1
+RAW_QUERY_KEY = "bench/raw_snapshot"
+#: The steps of one update, in the order they happen (owner: 0-2, replica: 3-8).
+STEPS = ["update_node called", "put called", "put returned", "replica callback entered",
+         "decoded", "header and change checked", "numbered and queued", "apply started",
+         "in the replica's graph"]
 
 
 class _Recorder:
@@ -53,6 +64,7 @@ class _Recorder:
         self.last_ns: dict[str, int] = {}
         self.cpu: dict[str, list[float]] = {}  # phase -> [process CPU s at first, at last]
         self.done = False
+        self.switched = False
         graph.subscribe(self._on_event)
 
     def _on_event(self, event: GraphEvent) -> None:
@@ -62,6 +74,9 @@ class _Recorder:
         phase = event.attrs["phase"]
         if phase == "end":
             self.done = True
+            return
+        if phase == "switch":
+            self.switched = True
             return
         self.latencies_ns.setdefault(phase, []).append(now - event.attrs["sent_ns"])
         self.counts[phase] = self.counts.get(phase, 0) + 1
@@ -89,7 +104,7 @@ def _settings(port: int, tls_dir: str | None, name: str, listen: bool) -> Any:
         d = Path(tls_dir)
         options["tls"] = TlsFiles(d / "ca.pem", d / f"{name}.pem", d / f"{name}-key.pem")
         options["peers"] = {"owner": ["**"], "replica": ["cogarch/heartbeat/**"],
-                            "late": ["cogarch/heartbeat/**"]}
+                            "late": ["cogarch/heartbeat/**", RAW_QUERY_KEY]}
     return ZenohSettings(**options)
 
 
@@ -125,9 +140,17 @@ def replica_main(port: int, tls_dir: str | None) -> None:
             return
         print(json.dumps({"event": "synced"}), flush=True)
         deadline = time.monotonic() + 120.0
+        # First the runtime's way: changes applied by this (main) thread, woken by an arrival;
+        # after the "switch" update, on the transport's thread as each arrives.
         while not recorder.done and time.monotonic() < deadline:
-            replica.feed.wait(0.05)
-            replica.poll()
+            if recorder.switched and not replica.feed.apply_on_arrival:
+                replica.poll()
+                replica.feed.apply_on_arrival = True
+            if replica.feed.apply_on_arrival:
+                time.sleep(0.05)
+            else:
+                replica.feed.wait(0.05)
+                replica.poll()
         print(json.dumps({"event": "done", "latencies_ns": recorder.latencies_ns,
                           "counts": recorder.counts, "last_ns": recorder.last_ns,
                           "cpu": recorder.cpu,
@@ -139,22 +162,163 @@ def replica_main(port: int, tls_dir: str | None) -> None:
                           "errors": list(replica.errors)}), flush=True)
 
 
-def late_main(port: int, tls_dir: str | None) -> None:
-    """A late joiner: connect, then time mirroring the owner's 50,000-node graph 'big'."""
+def _stamp_follower(stamps: dict[str, Any]) -> None:
+    """Wrap the follower's steps (this process only) to stamp them with perf_counter_ns.
+
+    ``stamps["by_seq"][seq]`` gets [callback entered, decoded, checked, queued];
+    ``stamps["poll"]`` the start of the latest ``poll`` (where applying starts). Installed
+    before the replica exists: it subscribes bound methods.
+    """
+    from cogarch.transport import change_feed
+
+    now = time.perf_counter_ns
+    by_seq: dict[int, list[int]] = stamps.setdefault("by_seq", {})
+    current: list[Any] = [0, 0, 0, None]  # entered, decoded, checked, seq
+    follower = change_feed.FeedFollower
+    on_sample, take, changes, poll = (follower._on_sample, follower._take_locked,
+                                      follower._changes, follower.poll)
+    decode = change_feed.from_json
+
+    def stamped_on_sample(self: Any, key: str, payload: bytes) -> None:
+        current[0] = now()
+        on_sample(self, key, payload)
+
+    def stamped_decode(payload: Any) -> Any:
+        message = decode(payload)
+        current[1] = now()
+        current[3] = message.get("s") if isinstance(message, dict) else None
+        return message
+
+    def stamped_changes(self: Any, *args: Any) -> Any:
+        result = changes(self, *args)
+        current[2] = now()
+        return result
+
+    def stamped_take(self: Any, *args: Any) -> Any:
+        result = take(self, *args)
+        if current[3] is not None:
+            by_seq[current[3]] = [current[0], current[1], current[2], now()]
+        return result
+
+    def stamped_poll(self: Any) -> int:
+        stamps["poll"] = now()
+        return poll(self)
+
+    follower._on_sample, follower._take_locked = stamped_on_sample, stamped_take
+    follower._changes, follower.poll = stamped_changes, stamped_poll
+    change_feed.from_json = stamped_decode
+
+
+def breakdown_main(port: int, tls_dir: str | None) -> None:
+    """The replica again, its steps stamped: first applied by this thread, then on arrival."""
     from cogarch.transport.zenoh_session import ZenohBus
 
+    stamps: dict[str, Any] = {"poll": 0}
+    _stamp_follower(stamps)
+    with ZenohBus("bench-replica", _settings(port, tls_dir, "replica", listen=False)) as bus:
+        graph = KnowledgeGraph()
+        applied: dict[str, list[list[int]]] = {}  # phase -> [i, apply started, in graph]
+        state = {"done": False, "switched": False}
+
+        def on_event(event: GraphEvent) -> None:
+            if event.node != NODE or event.kind != "update":
+                return
+            at = time.perf_counter_ns()
+            phase = event.attrs["phase"]
+            if phase in ("end", "switch"):
+                state["done" if phase == "end" else "switched"] = True
+                return
+            applied.setdefault(phase, []).append([event.attrs["i"], stamps["poll"], at])
+
+        graph.subscribe(on_event)
+        replica = GraphReplica(bus, graph, "bench")
+        if not replica.wait_synced(timeout=20.0):
+            print(json.dumps({"error": "replica never synced"}), flush=True)
+            return
+        print(json.dumps({"event": "synced"}), flush=True)
+        deadline = time.monotonic() + 60.0
+        while not state["done"] and time.monotonic() < deadline:
+            if state["switched"] and not replica.feed.apply_on_arrival:
+                replica.poll()
+                replica.feed.apply_on_arrival = True
+            if replica.feed.apply_on_arrival:
+                time.sleep(0.05)
+            else:
+                replica.feed.wait(0.05)
+                replica.poll()
+        print(json.dumps({"by_seq": stamps["by_seq"], "applied": applied}), flush=True)
+
+
+def late_main(port: int, tls_dir: str | None) -> None:
+    """A late joiner: connect, time a raw query of the snapshot's size, then mirror 'big'."""
+    from cogarch.transport import change_feed
+    from cogarch.transport.zenoh_session import ZenohBus
+
+    now = time.perf_counter_ns
+    steps: dict[str, int] = {}
+    follower, replica_class = change_feed.FeedFollower, GraphReplica
+    originals = (follower._owner_alive, follower._on_snapshot_reply, follower._on_query_done,
+                 replica_class._load_snapshot)
+
+    def alive(self: Any, key: str) -> None:
+        steps.setdefault("writer's token seen", now())
+        originals[0](self, key)
+
+    def reply(self: Any, key: str, payload: bytes) -> None:
+        steps.setdefault("snapshot reply arrived", now())
+        originals[1](self, key, payload)
+        steps.setdefault("decoded and checked", now())
+
+    def done(self: Any) -> None:
+        originals[2](self)
+        steps.setdefault("query over, accepted", now())
+
+    def load(self: Any, state: Any) -> None:
+        steps.setdefault("loading started", now())
+        originals[3](self, state)
+        steps.setdefault("loaded into the graph", now())
+
+    follower._owner_alive, follower._on_snapshot_reply = alive, reply
+    follower._on_query_done, replica_class._load_snapshot = done, load
     opened = time.monotonic()
     with ZenohBus("bench-late", _settings(port, tls_dir, "late", listen=False)) as bus:
         _wait_connected(bus)
+        raw_started = time.monotonic()
+        raw_size = sum(len(r.ok.payload.to_bytes()) for r in bus.zenoh_session.get(
+            RAW_QUERY_KEY, timeout=30.0) if r.ok is not None)
+        raw_s = time.monotonic() - raw_started
         started, cpu = time.monotonic(), time.process_time()
+        steps["replica created"] = now()
         graph = KnowledgeGraph()
         replica = GraphReplica(bus, graph, "big")
         synced = replica.wait_synced(timeout=30.0)
         took = time.monotonic() - started
+        first = steps["replica created"]
         print(json.dumps({"synced": synced, "seconds": took, "nodes": len(graph.nodes()),
-                          "cpu_s": time.process_time() - cpu,
+                          "cpu_s": time.process_time() - cpu, "raw_s": raw_s,
+                          "raw_bytes": raw_size,
+                          "steps_ms": {k: (v - first) / 1e6 for k, v in sorted(
+                              steps.items(), key=lambda kv: kv[1])},
                           "with_session_s": time.monotonic() - opened}), flush=True)
         replica.close()
+
+
+def _wait_until(due_ns: int, rate: float) -> None:
+    """Sleep until ``due_ns`` (CLOCK_MONOTONIC); above 2,000/s, spin the last 0.3 ms.
+
+    At 1,000/s the sender sleeps between updates, as a runtime's thread does between ticks: a
+    thread that spins instead has used its time slice when the update is made, and on a
+    loaded machine is preempted in the middle of it (that was 70-90 us of the owner's step).
+    """
+    left = due_ns - time.monotonic_ns()
+    if rate <= 2_000:
+        if left > 0:
+            time.sleep(left / 1e9)
+        return
+    if left > 400_000:
+        time.sleep((left - 300_000) / 1e9)
+    while time.monotonic_ns() < due_ns:
+        pass
 
 
 def _paced(graph: KnowledgeGraph, phase: str, rate: float, count: int) -> None:
@@ -163,12 +327,61 @@ def _paced(graph: KnowledgeGraph, phase: str, rate: float, count: int) -> None:
     start = time.monotonic_ns()
     for i in range(count):
         due = start + int(i * period)
-        left = due - time.monotonic_ns()
-        if left > 400_000:
-            time.sleep((left - 300_000) / 1e9)
-        while time.monotonic_ns() < due:
-            pass
+        _wait_until(due, rate)
         _change(graph, phase, i)
+
+
+def _paced_stamped(bus: Any, publisher: GraphPublisher, graph: KnowledgeGraph, phase: str,
+                   rate: float, count: int) -> dict[int, list[int]]:
+    """Like :func:`_paced`, stamping each update: i -> [update_node called, put called,
+    put returned, its sequence number] (perf_counter_ns: CLOCK_MONOTONIC, as the replica's)."""
+    now = time.perf_counter_ns
+    publish = bus.publish
+    last = [0, 0]
+
+    def stamped_publish(key: str, payload: bytes) -> None:
+        called = now()
+        publish(key, payload)
+        if key.endswith("/delta"):
+            last[0], last[1] = called, now()
+
+    bus.publish = stamped_publish
+    stamps: dict[int, list[int]] = {}
+    period = 1e9 / rate
+    start = time.monotonic_ns()
+    try:
+        for i in range(count):
+            due = start + int(i * period)
+            _wait_until(due, rate)
+            called = now()
+            _change(graph, phase, i)
+            stamps[i] = [called, last[0], last[1], publisher.seq]
+    finally:
+        del bus.publish  # the instance attribute: back to the method
+    return stamps
+
+
+def _breakdown(owner: dict[int, list[int]], replica: dict[str, Any], phase: str
+               ) -> tuple[list[float], list[float]]:
+    """Median and p99 of each step (us) and of the total (ms, last), for one phase."""
+    by_seq = replica["by_seq"]
+    rows: list[list[int]] = []
+    for i, started, applied in replica["applied"].get(phase, []):
+        own = owner.get(i)
+        middle = by_seq.get(str(own[3])) if own else None
+        if own and middle:
+            rows.append(own[:3] + middle + [started, applied])
+    if not rows:
+        return [float("nan")] * len(STEPS), [float("nan")] * len(STEPS)
+    medians, p99s = [], []
+    for k in range(1, len(STEPS)):
+        steps = [r[k] - r[k - 1] for r in rows]
+        medians.append(_quantile(steps, 0.5) * 1e3)
+        p99s.append(_quantile(steps, 0.99) * 1e3)
+    totals = [r[-1] - r[0] for r in rows]
+    medians.append(_quantile(totals, 0.5))
+    p99s.append(_quantile(totals, 0.99))
+    return medians, p99s
 
 
 def _batched(publisher: GraphPublisher, graph: KnowledgeGraph, phase: str, count: int,
@@ -201,11 +414,7 @@ def _raw_paced(session: Any, rate: float, count: int, size: int) -> None:
     pad = bytes([RAW_LATENCY]) + b"x" * max(0, size - 9)
     for i in range(count):
         due = start + int(i * period)
-        left = due - time.monotonic_ns()
-        if left > 400_000:
-            time.sleep((left - 300_000) / 1e9)
-        while time.monotonic_ns() < due:
-            pass
+        _wait_until(due, rate)
         session.put(RAW_KEY, time.monotonic_ns().to_bytes(8, "little") + pad)
 
 
@@ -237,6 +446,9 @@ def _one_setting(tls_dir: str | None, quick: bool) -> dict[str, Any]:
             size = len(json.dumps({"w": publisher.feed.run, "s": 1, "c": {
                 "k": "node", "id": NODE, "a": graph.node(NODE)}}))
             _raw_paced(bus.zenoh_session, 1000.0, latency_n, size)
+            _paced(graph, "latency_poll", 1000.0, latency_n)
+            graph.update_node(NODE, phase="switch")  # the replica now applies on arrival
+            time.sleep(0.3)
             _paced(graph, "latency", 1000.0, latency_n)
             sustained_started = time.monotonic()
             _paced(graph, "sustained", 10_000.0, sustained_n)
@@ -265,10 +477,33 @@ def _one_setting(tls_dir: str | None, quick: bool) -> dict[str, Any]:
             report = json.loads(child.stdout.readline())  # type: ignore[union-attr]
         finally:
             child.wait(60)
+        # Where the time goes: the replica's steps stamped (another process: the wrappers
+        # cost a few microseconds, kept out of the rows above).
+        child = subprocess.Popen([sys.executable, __file__, "--breakdown", str(port),
+                                  tls_dir or "-"], stdout=subprocess.PIPE, text=True)
+        try:
+            if json.loads(child.stdout.readline()).get("event") != "synced":  # type: ignore[union-attr]
+                raise RuntimeError("the breakdown replica did not sync")
+            owner_steps = _paced_stamped(bus, publisher, graph, "poll", 1000.0, latency_n)
+            graph.update_node(NODE, phase="switch")
+            time.sleep(0.3)
+            owner_steps_arrival = _paced_stamped(bus, publisher, graph, "arrival", 1000.0,
+                                                 latency_n)
+            time.sleep(0.3)
+            graph.update_node(NODE, phase="end")
+            stamped = json.loads(child.stdout.readline())  # type: ignore[union-attr]
+        finally:
+            child.wait(60)
+        breakdown = {"poll": _breakdown(owner_steps, stamped, "poll"),
+                     "arrival": _breakdown(owner_steps_arrival, stamped, "arrival")}
         big = _big_graph()
         big_publisher = GraphPublisher(bus, big, "big")
+        blob = b"x" * len(big_publisher.feed._snapshot())  # a raw reply of the snapshot's size
+        raw_queryable = bus.zenoh_session.declare_queryable(
+            RAW_QUERY_KEY, lambda query: query.reply(RAW_QUERY_KEY, blob))
         late = subprocess.run([sys.executable, __file__, "--late", str(port), tls_dir or "-"],
                               capture_output=True, text=True, timeout=120)
+        raw_queryable.undeclare()
         big_publisher.close()
         publisher.close()
     report.update(started_ns=started, published_ns=published, latency_n=latency_n,
@@ -277,6 +512,7 @@ def _one_setting(tls_dir: str | None, quick: bool) -> dict[str, Any]:
                   raw_started_ns=raw_started, raw_cpu=raw_cpu, batched_ns=batched_ns,
                   batched_owner_cpu=batched_owner_cpu,
                   batched_sustained_rate=sustained_n / batched_sustained_s,
+                  breakdown=breakdown,
                   late=json.loads(late.stdout.strip().splitlines()[-1]))
     return report
 
@@ -433,19 +669,37 @@ def run(quick: bool = False) -> list[dict]:
         results["mTLS+ACL"] = _one_setting(tls_dir, quick)
     rows: list[dict] = []
     for label, r in results.items():
-        lat = r["latencies_ns"].get("latency", [])
         raw = r["raw_ns"]
-        median, p99 = _quantile(lat, 0.5), _quantile(lat, 0.99)
-        rows.append({
-            "benchmark": f"graph update latency at 1,000/s across processes, {label} (median)",
-            "measured": median, "unit": "ms", "target": "<= 0.3 ms", "passed": median <= 0.3,
-            "reference": f"raw zenoh put {r['size']} B at 1,000/s: median "
-                         f"{_quantile(raw, 0.5):.3f} ms, p99 {_quantile(raw, 0.99):.3f} ms "
-                         f"({len(lat)} of {r['latency_n']} updates arrived)"})
-        rows.append({
-            "benchmark": f"graph update latency at 1,000/s across processes, {label} (p99)",
-            "measured": p99, "unit": "ms", "target": "<= 1 ms", "passed": p99 <= 1.0,
-            "reference": f"raw zenoh p99 {_quantile(raw, 0.99):.3f} ms"})
+        raw_median, raw_p99 = _quantile(raw, 0.5), _quantile(raw, 0.99)
+        for phase, how in (("latency", "applied on arrival"),
+                           ("latency_poll", "applied by the replica's own thread")):
+            lat = r["latencies_ns"].get(phase, [])
+            median, p99 = _quantile(lat, 0.5), _quantile(lat, 0.99)
+            rows.append({
+                "benchmark": f"graph update latency at 1,000/s across processes, {label}, "
+                             f"{how} (median)",
+                "measured": median, "unit": "ms", "target": "<= 0.3 ms",
+                "passed": median <= 0.3,
+                "reference": f"raw zenoh put {r['size']} B at 1,000/s: median "
+                             f"{raw_median:.3f} ms, p99 {raw_p99:.3f} ms; overhead "
+                             f"{(median - raw_median) * 1e3:.0f} us ({len(lat)} of "
+                             f"{r['latency_n']} updates arrived)"})
+            rows.append({
+                "benchmark": f"graph update latency at 1,000/s across processes, {label}, "
+                             f"{how} (p99)",
+                "measured": p99, "unit": "ms", "target": "<= 1 ms", "passed": p99 <= 1.0,
+                "reference": f"raw zenoh p99 {raw_p99:.3f} ms"})
+        for mode, how in (("arrival", "applied on arrival"),
+                          ("poll", "applied by the replica's own thread")):
+            medians, p99s = r["breakdown"][mode]
+            rows.append({
+                "benchmark": f"where an update's time goes at 1,000/s, {label}, {how} "
+                             f"(steps stamped in both processes; median total)",
+                "measured": medians[-1], "unit": "ms", "target": "reference", "passed": True,
+                "reference": "; ".join(f"{STEPS[k]} -> {STEPS[k + 1]}: {medians[k]:.0f} us "
+                                       f"(p99 {p99s[k]:.0f})" for k in range(len(STEPS) - 1))
+                             + f"; total p99 {p99s[-1]:.3f} ms; raw zenoh put -> callback: "
+                               f"median {raw_median * 1e3:.0f} us"})
         sustained = r["counts"].get("sustained", 0)
         lost = r["sustained_n"] - sustained
         rows.append({
@@ -507,8 +761,12 @@ def run(quick: bool = False) -> list[dict]:
             "measured": late["seconds"], "unit": "s", "target": "<= 1 s",
             "passed": late["synced"] and late["seconds"] <= 1.0 and late["nodes"] >= BIG,
             "reference": f"{late['nodes']} nodes; CPU {late['cpu_s']:.2f} s in the joiner; "
-                         f"{late['with_session_s']:.2f} s including opening the session and "
-                         f"connecting"})
+                         f"raw zenoh query answered with {late['raw_bytes'] / 1e6:.1f} MB "
+                         f"(the snapshot's size): {late['raw_s']:.2f} s; steps (ms after the "
+                         f"replica was created): " + ", ".join(
+                             f"{k} {v:.0f}" for k, v in late["steps_ms"].items())
+                         + f"; {late['with_session_s']:.2f} s including opening the session "
+                           f"and connecting"})
     rows += _cpu_rows(quick)
     enc = {row["encoding"]: row for row in _encodings()}
     chosen = "orjson" if "orjson" in enc else "json module"
@@ -525,6 +783,8 @@ def run(quick: bool = False) -> list[dict]:
 if __name__ == "__main__":
     if sys.argv[1:2] == ["--replica"]:
         replica_main(int(sys.argv[2]), None if sys.argv[3] == "-" else sys.argv[3])
+    elif sys.argv[1:2] == ["--breakdown"]:
+        breakdown_main(int(sys.argv[2]), None if sys.argv[3] == "-" else sys.argv[3])
     elif sys.argv[1:2] == ["--late"]:
         late_main(int(sys.argv[2]), None if sys.argv[3] == "-" else sys.argv[3])
     else:
