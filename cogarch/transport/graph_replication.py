@@ -441,15 +441,14 @@ class GraphReplica(FeedReplica):
             for node_id in list(self._nodes):
                 if node_id not in nodes:
                     self._remove_node(node_id)
-            fresh = {}  # nodes this graph has not got: added in one call (a late joiner's)
-            for node_id, attrs in nodes.items():
-                if node_id not in graph:
-                    fresh[node_id] = attrs
-                    continue
+            # The nodes this graph has not got are added in one call (a late joiner's: all).
+            existing = nodes.keys() & set(graph.nodes()) if len(graph) else set()
+            for node_id in existing:
                 try:
-                    self._put_node(node_id, attrs)
+                    self._put_node(node_id, nodes[node_id])
                 except GraphError as exc:
                     self._error(f"node '{node_id}' not applied: {exc}")
+            fresh = {n: a for n, a in nodes.items() if n not in existing} if existing else nodes
             graph.add_nodes(fresh)  # every 'type' is a string: checked by check_graph_state
             self._nodes.update(fresh)
             for node_id, node_type in state["refs"].items():
