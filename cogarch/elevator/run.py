@@ -104,14 +104,15 @@ class MissionRecorder(Component):
     """Watches the run for the score: who the tracker found, what the robot saw, the progress.
 
     Args:
-        world: the simulated world (ground truth, for matching tracked people).
+        world: the simulated world (ground truth, for matching tracked people); None for a
+            robot reached over ROS (only the progress lines then).
         echo: where live progress lines go (None: silent).
     """
 
     name = "mission_recorder"
     rate_hz = 2.0
 
-    def __init__(self, world: World, echo: TextIO | None = None, name: str | None = None,
+    def __init__(self, world: World | None, echo: TextIO | None = None, name: str | None = None,
                  observe_range: float = 4.0, observe_fov: float = math.radians(58.0)) -> None:
         super().__init__(name)
         self.world = world
@@ -125,6 +126,10 @@ class MissionRecorder(Component):
 
     def step(self) -> None:
         world = self.world
+        if world is None:  # a robot reached over ROS: no ground truth here, progress only
+            if self.echo is not None:
+                self._progress()
+            return
         robot = world.robot
         on_floor = [p for p in world.people if p.floor == robot.floor]
         # Only people the camera could see count: in view and range, walls and other people
@@ -159,10 +164,11 @@ class MissionRecorder(Component):
         states = mission.active_leaves() if mission is not None and mission.active else []
         state = states[0].split("/")[-1] if states else "-"
         step = ", ".join(executive.running_actions) if executive is not None else ""
-        robot = self.world.robot
+        # The floor is the simulator's truth: a robot reached over ROS shows none.
+        floor = f"floor {self.world.robot.floor}  " if self.world is not None else ""
         line = f"state {state:<22} step {step or '-'}"
         if line != self._last_line or self.now - self._last_print >= 10.0:
-            print(f"[{self.now:6.1f} s] floor {robot.floor}  {line}", file=self.echo, flush=True)
+            print(f"[{self.now:6.1f} s] {floor}{line}", file=self.echo, flush=True)
             self._last_line = line
             self._last_print = self.now
 
@@ -218,16 +224,9 @@ def build_runtime(config: ChallengeConfig, sworld: SciRocWorld, echo: TextIO | N
     from cogarch.knowledge_graph.graph import KnowledgeGraph
     from cogarch.knowledge_graph.kb_sync import KnowledgeGraphSync
     from cogarch.runtime import Runtime
-    from cogarch.tier1_fsm.machine import MissionMachine
     from cogarch.tier1_fsm.mission_loader import load_mission
-    from cogarch.tier2_planner.executive import Executive
     from cogarch.tier2_planner.fragments import load_domain
     from cogarch.tier2_planner.knowledge_base import KnowledgeBase
-    from cogarch.tier3_actions.elevator import ELEVATOR_ACTIONS
-    from cogarch.tier3_actions.move import MoveAction
-    from cogarch.tier3_actions.proxemic_move import ProxemicMoveAction
-    from cogarch.tier3_actions.social_move import SocialMoveAction
-    from cogarch.tier4_skills.navigation.skill import NavigationSkill
 
     mission = load_mission(config.mission)
     domain = load_domain(mission.domain.sources)  # the fragments the mission names
@@ -246,6 +245,22 @@ def build_runtime(config: ChallengeConfig, sworld: SciRocWorld, echo: TextIO | N
     _elevator_node(graph, config)
 
     # Sim-side behaviour first, so that people react in the same tick as the world.
+    add_sim_behaviour(runtime, world, sworld)
+    machine = add_mission_side(runtime, config, mission, domain, kb, hub, world.occupancy_map,
+                               world.robot.radius)
+    runtime.add(MissionRecorder(world, echo))
+    runtime.activate("mission_recorder")
+    if echo is not None:  # components' self.log lines, with their name and the sim time
+        runtime.subscribe_log(lambda line: print(line.line(), file=echo, flush=True))
+    # One name per person: the transcript and the addressing use the simulated person's id.
+    runtime.add(PersonIdentities(world))
+    runtime.activate("person_identities")
+    return runtime, world, machine
+
+
+def add_sim_behaviour(runtime: Any, world: World, sworld: SciRocWorld) -> None:
+    """The simulated people's part of the challenge on ``runtime``: the passengers who ride
+    the cab and the injected faults (in one process, or beside a served simulator)."""
     cab = world.elevator
     assert cab is not None
     geometry = CabGeometry.for_cab(cab.cab, cab.door.segment)
@@ -256,10 +271,25 @@ def build_runtime(config: ChallengeConfig, sworld: SciRocWorld, echo: TextIO | N
     if sworld.faults:
         runtime.add(ElevatorFaults(world, sworld.faults, sworld.door_blocker))
         runtime.activate("elevator_faults")
+
+
+def add_mission_side(runtime: Any, config: ChallengeConfig, mission: Any, domain: Any, kb: Any,
+                     hub: DataHub, occupancy_map: Any, radius: float) -> Any:
+    """The robot's part: the data hub, navigation, the actions, the executive and the mission
+    machine (added, not activated; the machine's name is ``mission``)."""
+    from cogarch.tier1_fsm.load_checks import check_goal_objects, check_implementations
+    from cogarch.tier1_fsm.machine import MissionMachine
+    from cogarch.tier2_planner.executive import Executive
+    from cogarch.tier3_actions.elevator import ELEVATOR_ACTIONS
+    from cogarch.tier3_actions.move import MoveAction
+    from cogarch.tier3_actions.proxemic_move import ProxemicMoveAction
+    from cogarch.tier3_actions.social_move import SocialMoveAction
+    from cogarch.tier4_skills.navigation.skill import NavigationSkill
+
     runtime.add(DataHubService(hub))
-    nav = NavigationSkill(occupancy_map=world.occupancy_map,
+    nav = NavigationSkill(occupancy_map=occupancy_map,
                           config=config.navigation if config.navigation else
-                          {"robot_radius": world.robot.radius})
+                          {"robot_radius": radius})
     runtime.add(nav)
     roles = mission.action_parameters
     runtime.add(MoveAction(parameters=roles.get("move")))
@@ -267,8 +297,6 @@ def build_runtime(config: ChallengeConfig, sworld: SciRocWorld, echo: TextIO | N
     runtime.add(ProxemicMoveAction(parameters=roles.get("proxemic_move")))
     for cls in ELEVATOR_ACTIONS.values():
         runtime.add(cls())
-    from cogarch.tier1_fsm.load_checks import check_goal_objects, check_implementations
-
     check_goal_objects(mission, [*kb.instances(), *domain.constants])
     check_implementations(mission, lambda name: name in runtime.components
                           or name in runtime.registry)
@@ -276,14 +304,7 @@ def build_runtime(config: ChallengeConfig, sworld: SciRocWorld, echo: TextIO | N
     runtime.add(executive)
     machine = MissionMachine(mission, knowledge_base=kb)
     runtime.add(machine)
-    runtime.add(MissionRecorder(world, echo))
-    runtime.activate("mission_recorder")
-    if echo is not None:  # components' self.log lines, with their name and the sim time
-        runtime.subscribe_log(lambda line: print(line.line(), file=echo, flush=True))
-    # One name per person: the transcript and the addressing use the simulated person's id.
-    runtime.add(PersonIdentities(world))
-    runtime.activate("person_identities")
-    return runtime, world, machine
+    return machine
 
 
 def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None,

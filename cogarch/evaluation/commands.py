@@ -57,7 +57,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def register_sim(subparsers: argparse._SubParsersAction) -> None:
     """Add ``sim``."""
     parser = subparsers.add_parser("sim", help="run one scenario with one navigation method")
-    parser.add_argument("scenario", help="a simulator scenario YAML with 'goals'")
+    parser.add_argument("scenario", help="a simulator scenario YAML with 'goals' (serving: "
+                                         "also a challenge directory)")
     parser.add_argument("--method", default="mood", help="default, lu_smart or mood (default)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", default="out/sim", help="output directory")
@@ -86,6 +87,12 @@ def register_sim(subparsers: argparse._SubParsersAction) -> None:
                        help="simulated seconds per wall second (default 1: real time)")
     serve.add_argument("--loopback", action="store_true",
                        help="keep DDS on 127.0.0.1 (the mission runs on this machine)")
+    serve.add_argument("--fault", action="append", default=[], metavar="NAME",
+                       help="serving a challenge directory (examples/elevator_challenge): "
+                            "inject a fault variant, as cogarch run does")
+    serve.add_argument("--world", choices=("helpful", "less_helpful"), default="helpful",
+                       help="serving a challenge directory: its helpful (default) or less "
+                            "helpful world, as cogarch run does")
     parser.set_defaults(handler=_run_sim)
 
 
@@ -323,6 +330,11 @@ def _run_sim(args: argparse.Namespace) -> int:
     import numpy as np
 
     from cogarch.errors import ConfigError
+
+    if args.fault or args.world != "helpful":
+        raise ConfigError("--fault and --world are for serving a challenge (--ros2 / --ros1); "
+                          "cogarch run DIR runs one in this process",
+                          key="--fault" if args.fault else "--world")
     from cogarch.evaluation import experiments as ex
     from cogarch.evaluation import plots
     from cogarch.sim.scenario import load_scenario
@@ -411,7 +423,7 @@ def _serve_sim(args: argparse.Namespace) -> int:
         raise ConfigError(f"expected a positive time limit, got {args.time_limit}",
                           key="--time-limit")
     common = dict(seed=args.seed, namespace=args.namespace, rate=args.rate,
-                  duration=args.time_limit)
+                  duration=args.time_limit, faults=tuple(args.fault), world_kind=args.world)
     if args.ros1:
         from cogarch.ros.ros1_robot import main_serve_ros1
 

@@ -298,3 +298,61 @@ __all__ = ["COST_TO_OCCUPANCY", "MOOD_COLOURS", "scan_msg", "scan_from_msg", "tr
            "occupancy_grid_msg", "costmap_msg", "occupancy_map_from_msg", "path_msg",
            "people_markers", "people_poses", "image_msg", "image_from_msg",
            "compressed_image_from_msg", "camera_intrinsics_from_msg", "quaternion_yaw"]
+
+
+# ------------------------------------------------------------- cogarch_msgs (speech, people)
+def utterance_msg(text: str, t: float, *, speaker: str = "", to: str | None = None,
+                  at: tuple[float, float] | None = None) -> Any:
+    """cogarch_msgs/Utterance: ``text`` said by ``speaker``, meant for ``to`` or aimed at the
+    map point ``at``."""
+    point = TYPES.Point(x=float(at[0]), y=float(at[1]), z=0.0) if at is not None \
+        else TYPES.Point(x=0.0, y=0.0, z=0.0)
+    return TYPES.Utterance(stamp=stamp(t), speaker=speaker, to=to or "", aimed=at is not None,
+                           at=point, text=text)
+
+
+def person_observations_msg(observations: Sequence[Any], t: float, frame: str = "base_link"
+                            ) -> Any:
+    """cogarch_msgs/PersonObservationArray of :class:`~cogarch.observations.PersonObservation`
+    (all in ``frame``); an observation's ``extra["name"]`` is the recogniser's name."""
+    from cogarch.observations import MOODS
+
+    people = []
+    for obs in observations:
+        if obs.frame != frame:
+            raise RosError(f"an observation in '{obs.frame}' cannot go into an array in "
+                           f"'{frame}'")
+        probabilities = obs.mood_probabilities
+        people.append(TYPES.PersonObservation(
+            position=TYPES.Point(x=float(obs.position[0]), y=float(obs.position[1]),
+                                 z=float(obs.position[2])),
+            confidence=float(obs.confidence), mood=obs.mood or "",
+            mood_probabilities=np.array([probabilities.get(m, 0.0) for m in MOODS]
+                                        if probabilities else [], dtype=np.float64),
+            facing_robot=bool(obs.facing_robot), name=str(obs.extra.get("name", ""))))
+    return TYPES.PersonObservationArray(header=header(t, frame), people=people)
+
+
+def person_observations_from_msg(msg: Any, t: float | None = None) -> list[Any]:
+    """The observations of a PersonObservationArray, stamped ``t`` (None: the header's).
+
+    Raises:
+        RosError: mood probabilities that are not one per mood.
+    """
+    from cogarch.observations import MOODS, PersonObservation
+
+    when = seconds(msg.header.stamp) if t is None else t
+    out = []
+    for person in msg.people:
+        probabilities = np.asarray(person.mood_probabilities, dtype=float)
+        if len(probabilities) not in (0, len(MOODS)):
+            raise RosError(f"a person observation with {len(probabilities)} mood "
+                           f"probabilities (expected none or {len(MOODS)}: {', '.join(MOODS)})")
+        p = person.position
+        out.append(PersonObservation(
+            position=(float(p.x), float(p.y), float(p.z)), frame=msg.header.frame_id,
+            stamp=when, confidence=float(person.confidence), mood=person.mood or None,
+            mood_probabilities={m: float(v) for m, v in zip(MOODS, probabilities)} or None,
+            facing_robot=bool(person.facing_robot),
+            extra={"name": person.name} if person.name else {}))
+    return out

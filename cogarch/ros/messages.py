@@ -33,12 +33,17 @@ def _missing(exc: ImportError) -> RosError:
 
 @lru_cache(maxsize=1)
 def typestore() -> Any:
-    """The rosbags type store of :data:`ROS_DISTRO` (every standard ROS 2 message)."""
+    """The rosbags type store of :data:`ROS_DISTRO` (every standard ROS 2 message), with
+    cogarch's own :mod:`cogarch_msgs <cogarch.ros.cogarch_msgs>`."""
     try:
         from rosbags.typesys import Stores, get_typestore
     except ImportError as exc:
         raise _missing(exc) from None
-    return get_typestore(getattr(Stores, f"ROS2_{ROS_DISTRO.upper()}"))
+    store = get_typestore(getattr(Stores, f"ROS2_{ROS_DISTRO.upper()}"))
+    from cogarch.ros.cogarch_msgs import register
+
+    register(store)  # speech with speakers, people-sensor detections (cogarch_msgs)
+    return store
 
 
 class _Types:
@@ -73,6 +78,9 @@ class _Types:
         "Marker": "visualization_msgs/msg/Marker",
         "MarkerArray": "visualization_msgs/msg/MarkerArray",
         "MeshFile": "visualization_msgs/msg/MeshFile",
+        "Utterance": "cogarch_msgs/msg/Utterance",
+        "PersonObservation": "cogarch_msgs/msg/PersonObservation",
+        "PersonObservationArray": "cogarch_msgs/msg/PersonObservationArray",
     }
 
     def __getattr__(self, short: str) -> Any:

@@ -64,9 +64,13 @@ class RobotLink:
                 else check_domain_id(self.domain_id)
             node = DdsNode(domain, self.namespace, loopback=self.loopback)
             topics = RobotTopics().with_overrides(self.topics)
-            # The footprint is the site description's (a ROS robot does not publish it).
+            # The footprint and the people sensor's view are the site description's (a ROS
+            # robot publishes neither).
+            from cogarch.tier4_skills.people.field_of_view import SensorView
+
             robot = Ros2Robot(node, topics, radius=scenario.robot.radius,
-                              sensor_timeout=self.sensor_timeout)
+                              sensor_timeout=self.sensor_timeout,
+                              people_sensor_view=SensorView.from_spec(scenario.people_sensor))
             component = Ros2RobotComponent(waypoints=dict(scenario.waypoints), wait=self.wait)
         try:
             occupancy = robot.occupancy_map(self.wait)

@@ -164,6 +164,8 @@ class Ros1Node:
         self._queues: dict[str, deque[tuple[bytes, float]]] = {}
         self._readers: dict[str, Any] = {}
         self.errors: list[str] = []
+        #: Topics of cogarch_msgs types, which no ROS 1 master knows: not carried.
+        self.not_carried: list[str] = []
         ready: list[Any] = []
         started = threading.Event()
 
@@ -217,12 +219,18 @@ class Ros1Node:
 
     def writer(self, name: str, ros_type: str, qos: str = "default") -> Ros1Writer:
         topic = ros_topic(name, self.namespace)
+        if ros_type.startswith(NOT_ON_ROS1):
+            self.not_carried.append(topic)
+            return _NotCarried(topic)  # type: ignore[return-value]
         self._send({"op": "advertise", "topic": topic, "type": _ros1_wire_name(ros_type),
                     "latch": qos == "latched"})
         return Ros1Writer(self, topic)
 
     def reader(self, name: str, ros_type: str, qos: str = "default") -> Ros1Reader:
         topic = ros_topic(name, self.namespace)
+        if ros_type.startswith(NOT_ON_ROS1):
+            self.not_carried.append(topic)
+            return _NotCarried(topic)  # type: ignore[return-value]
         reader = Ros1Reader(ros_type, topic)
         self._readers[topic] = reader
         self._send({"op": "subscribe", "topic": topic, "type": _ros1_wire_name(ros_type)})
@@ -243,6 +251,30 @@ class Ros1Node:
         except (OSError, subprocess.TimeoutExpired, ValueError):
             process.kill()
             process.wait(timeout=10)
+
+
+#: Message packages that have no ROS 1 counterpart on a ROS 1 machine (cogarch's own: the
+#: bridge finds message classes through the installed Debian packages).
+NOT_ON_ROS1 = ("cogarch_msgs/",)
+
+
+class _NotCarried:
+    """A topic of a type ROS 1 does not have (:data:`NOT_ON_ROS1`): nothing is sent or
+    received on it (docs/ros2.md: speech without speakers, people only from a camera)."""
+
+    def __init__(self, topic: str) -> None:
+        self.topic = topic
+        self.count = 0
+        self.arrived: float | None = None
+
+    def write(self, message: Any) -> None:
+        pass
+
+    def take(self, n: int = 100) -> list[Any]:
+        return []
+
+    def latest(self) -> Any | None:
+        return None
 
 
 class Ros1Writer:
@@ -293,18 +325,22 @@ def make_ros1_robot(link: Any, scenario: Any) -> tuple[Any, Any]:
     from cogarch.ros.ros2_robot import RobotTopics, Ros2Robot, Ros2RobotComponent
 
     node = Ros1Node(link.namespace, name="cogarch_mission")
+    from cogarch.tier4_skills.people.field_of_view import SensorView
+
     robot = Ros2Robot(node, RobotTopics().with_overrides(link.topics),
-                      radius=scenario.robot.radius, sensor_timeout=link.sensor_timeout)
+                      radius=scenario.robot.radius, sensor_timeout=link.sensor_timeout,
+                      people_sensor_view=SensorView.from_spec(scenario.people_sensor))
     return robot, Ros2RobotComponent(waypoints=dict(scenario.waypoints), wait=link.wait)
 
 
 def main_serve_ros1(scenario: str, *, seed: int | None, namespace: str, rate: float,
-                    duration: float | None, out: str | None = None) -> int:
+                    duration: float | None, out: str | None = None,
+                    faults: tuple[str, ...] = (), world_kind: str = "helpful") -> int:
     """``cogarch sim SCENARIO --ros1``: the simulator through rospy ($ROS_MASTER_URI)."""
     from cogarch.ros.sim_server import main_serve
 
     return main_serve(scenario, seed=seed, domain_id=None, namespace=namespace, rate=rate,
-                      duration=duration, out=out,
+                      duration=duration, out=out, faults=faults, world_kind=world_kind,
                       node_factory=lambda: Ros1Node(namespace, name="cogarch_sim"))
 
 

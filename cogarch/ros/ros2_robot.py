@@ -69,6 +69,13 @@ class RobotTopics:
     cmd_vel: str = "cmd_vel"
     say: str = "say"
     heard: str = "heard"
+    #: cogarch_msgs beside say / heard: who spoke, whom the robot meant (cogarch.ros.cogarch_msgs)
+    speech_said: str = "speech/said"
+    speech_heard: str = "speech/heard"
+    #: a people sensor's detections (cogarch_msgs/PersonObservationArray), e.g. the served
+    #: simulator's, and the names a recogniser gives the people on the robot's floor
+    people_observations: str = "people/observations"
+    people_names: str = "people/names"
     people: str = "people"
     people_poses: str = "people/poses"
     global_costmap: str = "global_costmap/costmap"
@@ -100,13 +107,23 @@ class Ros2Robot:
             :meth:`sensing_stale` report.
         people_sensor: turns camera frames into people (a
             :class:`~cogarch.tier4_skills.people.camera_sensor.CameraPeopleSensor`); without
-            it, image topics are not subscribed and no people are seen.
+            it, image topics are not subscribed and the people are those a people sensor
+            publishes on ``people_observations`` (the served simulator's).
+        people_sensor_view: the people sensor's view
+            (:class:`~cogarch.tier4_skills.people.field_of_view.SensorView`), for the tracker.
+
+    Speech: :meth:`say` writes the text on ``say`` (std_msgs/String, for a text-to-speech
+    node) and, just before it, on ``speech_said`` as a cogarch_msgs/Utterance with whom it is
+    meant for (a name the robot heard them as, or the map point its voice is aimed at:
+    :meth:`aim_speech`). Heard speech comes from ``heard`` (std_msgs/String: no speaker) or,
+    with the speaker's name, from ``speech_heard``; a text on both counts once
+    (:class:`SpeechMerge`).
     """
 
     def __init__(self, node: Any, topics: RobotTopics | None = None, *,
                  base_frame: str = "base_link", radius: float = 0.27,
                  sensor_timeout: float = DEFAULT_SENSOR_TIMEOUT,
-                 people_sensor: Any = None) -> None:
+                 people_sensor: Any = None, people_sensor_view: Any = None) -> None:
         self.node = node
         self.topics = topics or RobotTopics()
         self.base_frame = base_frame
@@ -121,7 +138,13 @@ class Ros2Robot:
             "tf_static": node.reader(t.tf_static, "tf2_msgs/msg/TFMessage", "latched"),
             "map": node.reader(t.map, "nav_msgs/msg/OccupancyGrid", "latched"),
             "heard": node.reader(t.heard, "std_msgs/msg/String", "default"),
+            "speech_heard": node.reader(t.speech_heard, "cogarch_msgs/msg/Utterance", "default"),
+            "people_names": node.reader(t.people_names, "cogarch_msgs/msg/PersonObservationArray",
+                                        "default"),
         }
+        if people_sensor is None:
+            self._readers["people_observations"] = node.reader(
+                t.people_observations, "cogarch_msgs/msg/PersonObservationArray", "sensor_data")
         if people_sensor is not None:
             self._readers.update(
                 image=node.reader(t.image, "sensor_msgs/msg/Image", "sensor_data"),
@@ -130,6 +153,20 @@ class Ros2Robot:
                                         "sensor_data"))
         self._cmd_vel = node.writer(t.cmd_vel, "geometry_msgs/msg/Twist", "default")
         self._say = node.writer(t.say, "std_msgs/msg/String", "default")
+        self._said = node.writer(t.speech_said, "cogarch_msgs/msg/Utterance", "default")
+        if people_sensor_view is not None:
+            self.people_sensor_view = people_sensor_view
+        #: The knowledge graph (set by :class:`Ros2RobotComponent`), to aim speech at a node.
+        self.graph: Any = None
+        self._aim: Any = None
+        self._speech = SpeechMerge()
+        self._seen: list[PersonObservation] = []
+        #: The people on the robot's floor with the names a recogniser gave them
+        #: (:class:`RecognisedPeople`, what :class:`~cogarch.sim.identities.PersonIdentities`
+        #: binds tracks to).
+        self.recognised = RecognisedPeople()
+        self._heard_plain: list[str] = []
+        self._pending_rich: list[Any] = []
         self._lock = threading.Lock()
         self._scan: LaserScan | None = None
         self._odom: tuple[tuple[float, float, float], float, float] | None = None
@@ -154,12 +191,42 @@ class Ros2Robot:
 
     def people_observations(self) -> list[PersonObservation]:
         if self.people_sensor is None:
-            return []
+            seen, self._seen = self._seen, []
+            return seen
         return self.people_sensor.people_observations()
 
+    def aim_speech(self, target: str | tuple[float, float]) -> None:
+        """Aim the next utterance at a graph node (a tracked person) or a map point."""
+        self._aim = target
+
     def say(self, text: str, to: str | None = None) -> None:
+        aim, self._aim = self._aim, None
+        at = None
+        if to is None and isinstance(aim, tuple):
+            at = (float(aim[0]), float(aim[1]))
+        elif to is None and aim is not None and self.graph is not None:
+            to, at = self._behind(aim)
+        # The addressed twin first: a listener that has both counts the text once.
+        self._said.write(conv.utterance_msg(text, self._now, speaker="robot", to=to, at=at))
         # std_msgs/String has no addressee: a text-to-speech node speaks to whoever is there.
         self._say.write(string(text))
+
+    def _behind(self, node: str) -> tuple[str | None, tuple[float, float] | None]:
+        """(name, map point) of the person behind a graph node (its bound name, else where
+        it stands)."""
+        from cogarch.errors import CogarchError
+
+        try:
+            name = self.graph.node(node).get("name")
+        except CogarchError:
+            return None, None
+        if name:
+            return str(name), None
+        try:
+            x, y, _ = self.graph.pose2d(node)
+        except CogarchError:
+            return None, None
+        return None, (x, y)
 
     def heard(self) -> list[Utterance]:
         heard, self._heard = self._heard, []
@@ -168,12 +235,18 @@ class Ros2Robot:
     # ----------------------------------------------------------------------- polling
     def poll(self, now: float) -> None:
         """Take everything that arrived since the last call (the component calls this once
-        per tick); ``now`` stamps what has no stamp of its own (heard speech)."""
+        per tick); ``now`` stamps what arrives (speech, people seen: the mission's clock,
+        not the robot's)."""
         self._now = now
+        self._heard_plain = []
         for key, reader in self._readers.items():
             messages = reader.take()
             if messages:
                 getattr(self, f"_on_{key}")(messages, now)
+        rich, self._pending_rich = self._pending_rich, []
+        rich, plain = self._speech.merge(rich, self._heard_plain)
+        self._heard.extend(Utterance(m.speaker, m.text, now) for m in rich)
+        self._heard.extend(Utterance("", text, now) for text in plain)
 
     def _on_scan(self, messages: list[Any], now: float) -> None:
         self._scan = conv.scan_from_msg(messages[-1], t=now)
@@ -198,7 +271,17 @@ class Ros2Robot:
         self._map_msg = messages[-1]
 
     def _on_heard(self, messages: list[Any], now: float) -> None:
-        self._heard.extend(Utterance("", m.data, now) for m in messages)
+        self._heard_plain.extend(m.data for m in messages)
+
+    def _on_speech_heard(self, messages: list[Any], now: float) -> None:
+        self._pending_rich = messages
+
+    def _on_people_observations(self, messages: list[Any], now: float) -> None:
+        # The newest frame, as a camera pipeline takes the newest image.
+        self._seen = conv.person_observations_from_msg(messages[-1], t=now)
+
+    def _on_people_names(self, messages: list[Any], now: float) -> None:
+        self.recognised.update(messages[-1])
 
     def _on_depth(self, messages: list[Any], now: float) -> None:
         depth = conv.image_from_msg(messages[-1])
@@ -283,6 +366,62 @@ class Ros2Robot:
         self.node.close()
 
 
+class SpeechMerge:
+    """One speech stream from a plain std_msgs/String topic and its cogarch_msgs/Utterance
+    twin (the same text with speaker and addressee), both optional.
+
+    A talker that has the twin writes it first. Once a twin has been seen, plain texts only
+    match twins (a talker that writes both); until then a plain text waits one call for its
+    twin and is then taken on its own (a talker that only has the plain topic: a real
+    robot's speech recogniser, a ROS controller's ``say``).
+    """
+
+    def __init__(self) -> None:
+        self._pending: list[str] = []
+        self._rich_seen = False
+
+    def merge(self, rich: list[Any], plain: list[str]) -> tuple[list[Any], list[str]]:
+        """(twins, plain texts to take now on their own) of what arrived in one call."""
+        older, newer = self._pending, list(plain)
+        for message in rich:
+            if message.text in older:
+                older.remove(message.text)
+            elif message.text in newer:
+                newer.remove(message.text)
+        self._rich_seen = self._rich_seen or bool(rich)
+        if self._rich_seen:
+            self._pending = []
+            return rich, []
+        self._pending = newer
+        return rich, older
+
+
+class RecognisedPeople:
+    """The people a recogniser names on the robot's floor (``people_names``): what
+    :class:`~cogarch.sim.identities.PersonIdentities` reads as its ``world`` (``people`` with
+    ``id, x, y, floor`` in the map frame and ``robot.floor``). The served simulator publishes
+    its ground truth there, standing in for a face recogniser as it does in one process."""
+
+    @dataclass
+    class _Named:
+        id: str
+        x: float
+        y: float
+        floor: int = 0
+
+    @dataclass
+    class _Robot:
+        floor: int = 0
+
+    def __init__(self) -> None:
+        self.people: list[RecognisedPeople._Named] = []
+        self.robot = RecognisedPeople._Robot()
+
+    def update(self, msg: Any) -> None:
+        self.people = [RecognisedPeople._Named(p.name, float(p.position.x), float(p.position.y))
+                       for p in msg.people if p.name]
+
+
 class Ros2RobotComponent(Component):
     """Takes the robot's topics each tick and writes the graph's frames from them.
 
@@ -323,6 +462,7 @@ class Ros2RobotComponent(Component):
             if not self.graph.has_node(name):
                 self.graph.add_node(name, "waypoint")
             self.graph.set_transform("map", name, Transform.from_2d(x, y, yaw), self.now)
+        self.robot.graph = self.graph  # to aim speech at a tracked person
         self.robot.wait_for_sensing(self.wait)
         self.step()
 
@@ -396,5 +536,6 @@ class DdsTopicSink:
         pass
 
 
-__all__ = ["RobotTopics", "Ros2Robot", "Ros2RobotComponent", "DdsTopicSink",
+__all__ = ["RobotTopics", "Ros2Robot", "Ros2RobotComponent", "DdsTopicSink", "SpeechMerge",
+           "RecognisedPeople",
            "DEFAULT_SENSOR_TIMEOUT"]

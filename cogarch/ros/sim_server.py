@@ -8,8 +8,13 @@ to the world's people; what they say comes out on ``heard``. Names, types and Qo
 robot adapter's (:class:`~cogarch.ros.ros2_robot.RobotTopics`), so ``cogarch mission
 --adapter ros2`` drives it exactly as it would drive a real robot.
 
-The simulator renders no camera images, so no image topics are served: people are not seen
-over this link (the mission side's people skill sees nobody). See docs/ros2.md.
+The simulator renders no camera images, so no image topics are served. What its people
+sensor sees goes out as what it is, the sensor's detections (cogarch_msgs/
+PersonObservationArray on ``people/observations``, in ``base_link``, with the mood read), and
+the people on the robot's floor with their names on ``people/names`` (the ground truth that
+stands in for a face recogniser, as in one process). Speech goes both ways with speaker and
+addressee as well (cogarch_msgs/Utterance on ``speech/said`` and ``speech/heard``, beside
+the plain ``say`` and ``heard``). See docs/ros2.md.
 """
 
 from __future__ import annotations
@@ -23,7 +28,8 @@ from typing import Any
 from cogarch.knowledge_graph.transforms import Transform
 from cogarch.ros import conversions as conv
 from cogarch.ros.messages import TYPES, stamp
-from cogarch.ros.ros2_robot import RobotTopics
+from cogarch.observations import PersonObservation
+from cogarch.ros.ros2_robot import RobotTopics, SpeechMerge
 
 
 @dataclass
@@ -49,10 +55,14 @@ class SimRobotServer:
         topics: topic names (the adapter's defaults).
         rate: simulated seconds per wall second (1: real time).
         base_frame: the robot's base frame.
+        behaviour: a runtime of sim-side components (the elevator's passengers and faults)
+            ticked after every world step up to the world's time, or None.
+        people_rate_hz: people-sensor frames per simulated second (the people skill's rate).
     """
 
     def __init__(self, world: Any, node: Any, topics: RobotTopics | None = None, *,
-                 rate: float = 1.0, base_frame: str = "base_link") -> None:
+                 rate: float = 1.0, base_frame: str = "base_link", behaviour: Any = None,
+                 people_rate_hz: float = 10.0) -> None:
         if not (math.isfinite(rate) and rate > 0):
             from cogarch.errors import ConfigError
 
@@ -70,8 +80,17 @@ class SimRobotServer:
         self._map = node.writer(t.map, "nav_msgs/msg/OccupancyGrid", "latched")
         self._clock = node.writer("/clock", "rosgraph_msgs/msg/Clock", "default")
         self._heard = node.writer(t.heard, "std_msgs/msg/String", "default")
+        self._speech_heard = node.writer(t.speech_heard, "cogarch_msgs/msg/Utterance", "default")
+        self._observations = node.writer(t.people_observations,
+                                         "cogarch_msgs/msg/PersonObservationArray", "sensor_data")
+        self._names = node.writer(t.people_names, "cogarch_msgs/msg/PersonObservationArray",
+                                  "default")
         self._cmd_vel = node.reader(t.cmd_vel, "geometry_msgs/msg/Twist", "default")
         self._say = node.reader(t.say, "std_msgs/msg/String", "default")
+        self._said = node.reader(t.speech_said, "cogarch_msgs/msg/Utterance", "default")
+        self._speech = SpeechMerge()
+        self.behaviour = behaviour
+        self._people_every = max(1, round(world.scenario.rate_hz / people_rate_hz))
         self.commands = 0
         self.steps = 0
         self.late_steps = 0
@@ -91,11 +110,36 @@ class SimRobotServer:
             world.robot.command(float(last.linear.x), float(last.angular.z))
             self.commands += len(twists)
             self.last_command_wall = time.perf_counter()
-        for said in self._say.take():
-            world.say(said.data)
+        said = self._said.take()
+        rich, plain = self._speech.merge(said, [m.data for m in self._say.take()])
+        for message in rich:
+            world.say(message.text, self._listener(message))
+        for text in plain:
+            world.say(text)
         self.steps += 1
         world.advance_to(self._t0 + self.steps * self._dt)  # no rounding piles up
+        if self.behaviour is not None:  # people react in the same step as the world
+            clock = self.behaviour.clock
+            self.behaviour.run(duration=world.time + 1e-9 - clock.now())
         self.publish()
+
+    def _listener(self, message: Any) -> str | None:
+        """Who hears an utterance meant for someone: the person of that name, else the one
+        standing where the voice is aimed (within a metre, on the robot's floor), else
+        whoever is in earshot (as :class:`cogarch.elevator.run.AddressingRobot`)."""
+        world = self.world
+        if message.to in world.people_by_id:
+            return message.to
+        if not message.aimed:
+            return None
+        best, best_d = None, 1.0
+        for person in world.people:
+            if person.floor != world.robot.floor:
+                continue
+            d = math.hypot(person.x - message.at.x, person.y - message.at.y)
+            if d < best_d:
+                best, best_d = person.id, d
+        return best
 
     def publish(self) -> None:
         world = self.world
@@ -113,7 +157,16 @@ class SimRobotServer:
         self._odom.write(conv.odometry_msg(now, robot.odom_pose, robot.v, robot.w,
                                            child=self.base_frame))
         for utterance in world.heard():
+            # The twin with the speaker first (a listener with both counts it once).
+            self._speech_heard.write(conv.utterance_msg(utterance.text, now,
+                                                        speaker=utterance.speaker))
             self._heard.write(TYPES.String(data=utterance.text))
+        if self.steps % self._people_every == 0:
+            self._observations.write(conv.person_observations_msg(
+                world.observe_people(), now, self.base_frame))
+            here = [PersonObservation((p.x, p.y, 0.0), "map", now, extra={"name": p.id})
+                    for p in world.people if p.floor == robot.floor]
+            self._names.write(conv.person_observations_msg(here, now, "map"))
 
     def serve(self, duration: float | None = None, until: Any = None,
               echo: Any = None) -> ServeResult:
@@ -155,23 +208,38 @@ def _clock_msg(t: float) -> Any:
 
 def main_serve(scenario: str, *, seed: int | None, domain_id: int | None, namespace: str,
                rate: float, duration: float | None, loopback: bool = False,
-               out: str | None = None, node_factory: Any = None) -> int:
+               out: str | None = None, node_factory: Any = None,
+               faults: tuple[str, ...] = (), world_kind: str = "helpful") -> int:
     """``cogarch sim SCENARIO --ros2``: serve until ``duration`` or Ctrl-C; exit 0.
-    ``node_factory`` makes another node than a DDS one (ROS 1: ``--ros1``)."""
+    ``node_factory`` makes another node than a DDS one (ROS 1: ``--ros1``). A challenge
+    directory (``examples/elevator_challenge``) serves that challenge's seeded arena with its
+    passengers, ``faults`` and ``world_kind`` (:mod:`cogarch.elevator.served`)."""
     import json
     from pathlib import Path
 
+    from cogarch.elevator.served import ground_truth, is_challenge, served_challenge
     from cogarch.ros.dds import DdsNode, check_domain_id, default_domain_id
     from cogarch.sim.scenario import load_scenario
     from cogarch.sim.world import World
 
     if node_factory is None:
         domain = default_domain_id() if domain_id is None else check_domain_id(domain_id)
-    world = World.from_scenario(load_scenario(scenario), seed)
+    behaviour = config = None
+    if is_challenge(scenario):
+        world, behaviour, config = served_challenge(scenario, 0 if seed is None else seed,
+                                                    faults, world_kind)
+    else:
+        if faults or world_kind != "helpful":
+            from cogarch.errors import ConfigError
+
+            raise ConfigError("--fault and --world are for a challenge directory "
+                              "(e.g. examples/elevator_challenge), not a scenario",
+                              key="--fault" if faults else "--world")
+        world = World.from_scenario(load_scenario(scenario), seed)
     node = DdsNode(domain, namespace, loopback=loopback) if node_factory is None \
         else node_factory()
     try:
-        server = SimRobotServer(world, node, rate=rate)
+        server = SimRobotServer(world, node, rate=rate, behaviour=behaviour)
     except BaseException:
         node.close()
         raise
@@ -203,5 +271,6 @@ def main_serve(scenario: str, *, seed: int | None, domain_id: int | None, namesp
             "wall_time": round(result.wall_time, 3), "steps": result.steps,
             "commands": result.commands, "pose": [round(v, 3) for v in result.pose],
             "collisions": result.collisions, "late_steps": result.late_steps,
-            "distance": round(world.robot.distance_travelled, 3)}, indent=1))
+            "distance": round(world.robot.distance_travelled, 3),
+            **({} if config is None else ground_truth(world, behaviour, config))}, indent=1))
     return 0
