@@ -59,23 +59,27 @@ def test_ros1_bytes_are_what_rospy_reads_and_writes():
     class and serialises back to the same bytes (ROS 1's own layout, md5 checked by rospy)."""
     from test_ros2_dds import messages_used
 
-    from cogarch.ros.ros1_robot import ros1_message, ros1_typestore, ros2_message
+    from cogarch.ros.ros1_robot import (BRIDGE, _definition, ros1_message, ros1_typestore,
+                                        ros2_message)
 
     payloads = {}
     for name, message in messages_used().items():
         ros_type = message.__msgtype__
         data = bytes(ros1_typestore().serialize_ros1(ros1_message(message), ros_type))
-        payloads[name] = (ros_type.replace("/msg/", "/"), data.hex())
+        # cogarch_msgs: the class the bridge builds from the definition (genpy), no package
+        payloads[name] = (ros_type.replace("/msg/", "/"), data.hex(), _definition(ros_type))
         back = ros2_message(ros1_typestore().deserialize_ros1(data, ros_type), ros_type)
         if "CameraInfo" not in name and "Marker" not in name:  # fields only ROS 2 has
             from cogarch.ros.messages import encode
 
             assert encode(back) == encode(message), name
     script = (
-        "import io, json, sys, roslib.message\n"
+        "import io, json, sys\n"
+        f"sys.path.insert(0, {str(BRIDGE.parent)!r})\n"
+        "from ros1_bridge import _message_class\n"
         "out = {}\n"
-        "for name, (t, hexdata) in json.load(sys.stdin).items():\n"
-        "    m = roslib.message.get_message_class(t)()\n"
+        "for name, (t, hexdata, definition) in json.load(sys.stdin).items():\n"
+        "    m = _message_class(t, definition)()\n"
         "    m.deserialize(bytes.fromhex(hexdata))\n"
         "    b = io.BytesIO(); m.serialize(b)\n"
         "    out[name] = b.getvalue().hex() == hexdata\n"

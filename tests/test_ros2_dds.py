@@ -15,6 +15,7 @@ pytest.importorskip("cyclonedds", reason="ROS 2 over DDS needs cyclonedds (the r
 pytest.importorskip("rosbags", reason="ROS message types need rosbags (the ros extra)")
 
 from cogarch.errors import ConfigError  # noqa: E402
+from cogarch.observations import PersonObservation  # noqa: E402
 from cogarch.robot import LaserScan  # noqa: E402
 from cogarch.ros import conversions as conv  # noqa: E402
 from cogarch.ros import dds  # noqa: E402
@@ -66,6 +67,14 @@ def messages_used() -> dict[str, object]:
         "nav_msgs/msg/Path": conv.path_msg([(0, 0), (1, 1), (2, 1)], 7.0),
         "rosgraph_msgs/msg/Clock": typestore().types["rosgraph_msgs/msg/Clock"](
             clock=TYPES.Time(sec=8, nanosec=5)),
+        "cogarch_msgs/msg/Utterance": conv.utterance_msg("Which floor is this?", 9.25,
+                                                         speaker="robot", at=(1.5, -2.0)),
+        "cogarch_msgs/msg/PersonObservationArray": conv.person_observations_msg(
+            [PersonObservation((1.0, 0.5, 1.2), "base_link", 10.0, 0.9, "negative",
+                               {"positive": 0.1, "neutral": 0.2, "negative": 0.7},
+                               facing_robot=True),
+             PersonObservation((2.0, -0.5, 1.2), "base_link", 10.0, 0.7,
+                               extra={"name": "alice"})], 10.0),
     }
 
 
@@ -183,6 +192,73 @@ def test_the_adapter_drives_the_served_simulator(tmp_path, one_room):
         assert robot.sensing_stale() is None
         time.sleep(0.7)  # the robot goes silent
         assert "/r1/scan" in robot.sensing_stale()
+    finally:
+        robot.close()
+        server.node.close()
+
+
+def test_people_observations_survive_the_round_trip():
+    msg = messages_used()["cogarch_msgs/msg/PersonObservationArray"]
+    seen = conv.person_observations_from_msg(msg, t=3.0)
+    assert [o.mood for o in seen] == ["negative", None]
+    assert seen[0].mood_probabilities == {"positive": 0.1, "neutral": 0.2, "negative": 0.7}
+    assert seen[0].facing_robot and seen[0].position == (1.0, 0.5, 1.2)
+    assert seen[1].extra == {"name": "alice"} and seen[1].stamp == 3.0
+    assert all(o.frame == "base_link" for o in seen)
+    bad = conv.person_observations_msg(seen[:1], 1.0)
+    bad.people[0].mood_probabilities = np.array([0.5, 0.5])
+    with pytest.raises(RosError, match="2 mood probabilities"):
+        conv.person_observations_from_msg(bad)
+
+
+def test_speech_on_both_topics_counts_once_and_a_plain_talker_is_heard():
+    from cogarch.ros.ros2_robot import SpeechMerge
+
+    twin = conv.utterance_msg("hello", 1.0, speaker="alice")
+    both = SpeechMerge()
+    assert both.merge([], ["hello"]) == ([], [])  # waits one call for its twin
+    assert both.merge([twin], []) == ([twin], [])
+    assert both.merge([], ["stray"]) == ([], [])  # once twins come, plain texts only match
+    plain = SpeechMerge()
+    assert plain.merge([], ["yes"]) == ([], [])
+    assert plain.merge([], ["no"]) == ([], ["yes"])
+    assert plain.merge([], []) == ([], ["no"])
+
+
+def test_people_and_addressed_speech_over_the_served_simulator(tmp_path, one_room):
+    """What the people sensor sees, who answered and whom the robot meant cross DDS."""
+    room = one_room + ("people:\n  - {id: alice, position: [3.0, 1.5, 3.14159], mood: negative}\n"
+                       "  - {id: bob, position: [3.0, 2.6, 3.14159]}\n")
+    world, server, robot = _served(tmp_path, room)
+    try:
+        said = []
+        world.say = lambda text, to=None: said.append((text, to))  # who hears what
+
+        def step() -> None:
+            server.step()
+            robot.poll(world.time)
+        _until(lambda: robot.recognised.people, step)
+        assert {p.id for p in robot.recognised.people} == {"alice", "bob"}
+        seen = []
+        _until(lambda: seen.extend(robot.people_observations()) or seen, step)
+        assert seen[0].frame == "base_link" and seen[0].stamp == world.time
+        assert any(o.mood == "negative" for o in seen)
+        robot.aim_speech((3.0, 2.5))
+        robot.say("Could you call the elevator?")
+        robot.say("Thank you", to="alice")
+        _until(lambda: len(said) >= 2, step)
+        assert said == [("Could you call the elevator?", "bob"), ("Thank you", "alice")]
+        for _ in range(3):
+            step()
+        assert len(said) == 2  # the plain say twins were not spoken again
+        server._speech_heard.write(conv.utterance_msg("Floor one.", 1.0, speaker="alice"))
+        server._heard.write(string("Floor one."))
+        heard = []
+        _until(lambda: heard.extend(robot.heard()) or heard, step)
+        for _ in range(3):
+            step()
+        heard.extend(robot.heard())
+        assert [(u.speaker, u.text) for u in heard] == [("alice", "Floor one.")]
     finally:
         robot.close()
         server.node.close()
@@ -349,3 +425,47 @@ def test_camera_frames_over_dds_give_people_through_the_camera_sensor(vision_mod
     finally:
         robot.close()
         camera.close()
+
+
+def test_use_sim_time_follows_the_served_simulators_clock(tmp_path, one_room):
+    """The mission's RobotClock is the served simulator's time, at whatever pace the
+    simulator manages (asked for 4x real time; a loaded machine gives less)."""
+    import threading
+
+    from cogarch.ros.sim_time import CLOCK_QOS, RobotClock
+
+    world, server, robot = _served(tmp_path, one_room, rate=4.0)
+    clock = RobotClock(robot.node.reader("/clock", "rosgraph_msgs/msg/Clock", CLOCK_QOS),
+                       wait=5.0)
+    serving = threading.Thread(target=server.serve, kwargs={"duration": 4.0}, daemon=True)
+    try:
+        server.step()  # the first step compiles the laser's kernels: seconds of silence
+        serving.start()
+        start = clock.now()
+        clock.wait_until(start + 2.0)
+        now = clock.now()
+        assert start + 2.0 <= now <= world.time + 1e-9  # never ahead of the robot ...
+        assert world.time - now < 0.5  # ... and a few steps behind at most
+        serving.join(timeout=30)
+        assert not serving.is_alive()
+        # The robot went quiet: after `silence`, time goes on at wall pace, never backwards.
+        before = clock.now()
+        time.sleep(clock.silence + 0.3)
+        after = clock.now()
+        assert before < after < before + 1.0
+    finally:
+        serving.join(timeout=30)
+        robot.close()
+        server.node.close()
+
+
+def test_use_sim_time_without_a_clock_is_one_clear_error():
+    from cogarch.ros.sim_time import CLOCK_QOS, RobotClock
+
+    node = dds.DdsNode(domain(), loopback=True)
+    try:
+        clock = RobotClock(node.reader("/clock", "rosgraph_msgs/msg/Clock", CLOCK_QOS), wait=0.3)
+        with pytest.raises(RosError, match="no time on '/clock' within 0.3 s"):
+            clock.now()
+    finally:
+        node.close()

@@ -89,3 +89,49 @@ def test_a_mission_over_dds_reaches_its_goal_as_in_one_process(tmp_path, one_roo
     assert abs(alone.world.robot.x - x) < 0.3
     assert served["collisions"] == 0 and served["commands"] > 10
     assert not (tmp_path / "mission" / "metrics.json").exists()  # no ground truth on that side
+
+
+@pytest.mark.slow  # ~6 min on a loaded 2-core machine: the run in one process, then ~240 s
+# of the served challenge at real time
+def test_the_elevator_challenge_over_dds_as_in_one_process(tmp_path):
+    """The elevator challenge (seed 0) served by ``cogarch sim DIR --ros2`` and run with
+    ``cogarch run DIR --robot ros2`` in another process: the same outcome as in one process,
+    the robot at the end point on the goal floor in the served world's truth."""
+    from cogarch.elevator.run import run_challenge
+
+    challenge = ROOT / "examples" / "elevator_challenge"
+    alone = run_challenge(challenge, seed=0, figures=False)
+    assert alone.success, alone.score.reason
+    d = str(domain())
+    served_dir, mission_dir = tmp_path / "served", tmp_path / "mission"
+    server = subprocess.Popen(
+        [sys.executable, "-m", "cogarch", "sim", str(challenge), "--ros2", "--loopback",
+         "--domain-id", d, "--seed", "0", "--time-limit", "900", "--out", str(served_dir)],
+        env=_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        started = time.monotonic()
+        run = subprocess.run(
+            [sys.executable, "-m", "cogarch", "run", str(challenge), "--robot", "ros2",
+             "--loopback", "--domain-id", d, "--quiet", "--out", str(mission_dir)],
+            env=_env(), capture_output=True, text=True, timeout=1200)
+        wall = time.monotonic() - started
+    finally:
+        server.send_signal(signal.SIGTERM)
+        log, _ = server.communicate(timeout=60)
+    assert server.returncode == 0, log
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert run.stdout.startswith("mission outcome: succeeded"), run.stdout
+    report = json.loads((mission_dir / "report.json").read_text())
+    served = json.loads((served_dir / "served.json").read_text())
+    assert report["mission_outcome"] == alone.report["mission_outcome"] == "succeeded"
+    assert report["target_floor_believed"] == alone.report["target_floor_believed"]
+    # The truth on the served side: at the end point, on the goal floor, no collision.
+    assert served["end_reached"] and served["floor"] == served["target_floor"], served
+    assert served["collisions"] == 0
+    states = [s["state"] for s in report["states"]]
+    print(f"\nelevator over DDS: {report['mission_outcome']} in {report['sim_time_s']:.1f} s "
+          f"mission time ({wall:.0f} s wall), in one process {alone.report['sim_time_s']:.1f} s "
+          f"({alone.report['wall_time_s']:.0f} s wall); replans {report['replans']} vs "
+          f"{alone.report['replans']}; states the same: "
+          f"{states == [s['state'] for s in alone.report['states']]}; "
+          f"server late steps {served['late_steps']} of {served['steps']}")

@@ -31,6 +31,8 @@ class RobotLink:
         sensor_timeout: wall seconds of silence on scan or odometry that stop navigation.
         wait: wall seconds to wait for the robot's first map, scan and odometry.
         topics: topic renames (setting -> ROS name).
+        use_sim_time: the mission's clock is the robot's ``/clock``
+            (:class:`~cogarch.ros.sim_time.RobotClock`), not the wall clock at ``rate``.
     """
 
     kind: str = "ros2"
@@ -41,6 +43,7 @@ class RobotLink:
     sensor_timeout: float = 1.0
     wait: float = 15.0
     topics: dict[str, str] = field(default_factory=dict)
+    use_sim_time: bool = False
 
     def make_runtime(self, scenario: Any) -> tuple[Any, Any]:
         """(runtime, occupancy map) for a mission on this robot: the scenario gives only
@@ -77,7 +80,18 @@ class RobotLink:
         except BaseException:
             robot.close()
             raise
-        clock = PacedClock(SimClock(0.0), speed=self.rate)
+        if self.use_sim_time:
+            from cogarch.ros.sim_time import CLOCK_QOS, RobotClock
+
+            clock: Any = RobotClock(robot.node.reader("/clock", "rosgraph_msgs/msg/Clock",
+                                                      CLOCK_QOS), wait=self.wait)
+            try:
+                clock.now()  # the robot's time, or one clear error now
+            except BaseException:
+                robot.close()
+                raise
+        else:
+            clock = PacedClock(SimClock(0.0), speed=self.rate)
         runtime = Runtime(clock=clock, robot=robot)
         runtime.add(component)
         runtime.activate(component.name)  # waits for the first scan and odometry
@@ -98,6 +112,9 @@ def add_adapter_arguments(parser: argparse.ArgumentParser, flag: str = "--adapte
     group.add_argument("--robot-rate", type=float, default=1.0, metavar="X",
                        help="simulated seconds per wall second of the robot (1 for a real "
                             "robot; the --rate a simulator is served at)")
+    group.add_argument("--use-sim-time", action="store_true",
+                       help="take the mission's time from the robot's /clock (a simulator "
+                            "served at any --rate), as a ROS node with use_sim_time does")
     group.add_argument("--loopback", action="store_true",
                        help="keep DDS on 127.0.0.1 (a simulator served on this machine "
                             "with --loopback)")
@@ -112,12 +129,17 @@ def robot_link(args: argparse.Namespace) -> RobotLink | None:
     kind = getattr(args, "adapter", "sim")
     rate = float(getattr(args, "robot_rate", 1.0))
     if kind == "sim":
-        if getattr(args, "namespace", "") or getattr(args, "domain_id", None) is not None:
-            raise ConfigError("--namespace and --domain-id are for a ROS robot: add "
-                              "--adapter ros2 (or ros1)", key="--adapter")
+        if getattr(args, "namespace", "") or getattr(args, "domain_id", None) is not None \
+                or getattr(args, "use_sim_time", False):
+            raise ConfigError("--namespace, --domain-id and --use-sim-time are for a ROS "
+                              "robot: add --adapter ros2 (or ros1)", key="--adapter")
         return None
     if not rate > 0:
         raise ConfigError(f"expected a rate > 0, got {rate}", key="--robot-rate")
+    sim_time = bool(getattr(args, "use_sim_time", False))
+    if sim_time and rate != 1.0:
+        raise ConfigError("--use-sim-time takes the robot's pace from /clock: leave out "
+                          "--robot-rate", key="--robot-rate")
     return RobotLink(kind=kind, domain_id=getattr(args, "domain_id", None),
                      namespace=getattr(args, "namespace", ""), rate=rate,
-                     loopback=bool(getattr(args, "loopback", False)))
+                     loopback=bool(getattr(args, "loopback", False)), use_sim_time=sim_time)

@@ -12,6 +12,7 @@ the payload (a message in ROS 1 serialisation, or nothing)::
 
     -> {"op": "advertise", "topic": "/scan", "type": "sensor_msgs/LaserScan", "latch": false}
     -> {"op": "subscribe", "topic": "/cmd_vel", "type": "geometry_msgs/Twist"}
+       (a type no installed package has also carries "definition": its full .msg text)
     -> {"op": "publish", "topic": "/scan"} + payload
     -> {"op": "close"}
     <- {"op": "ready"} | {"op": "msg", "topic": "/cmd_vel"} + payload
@@ -59,10 +60,16 @@ def _read_exactly(stream, n):  # type: ignore[no-untyped-def]
     return b"".join(chunks)
 
 
-def _message_class(type_name):  # type: ignore[no-untyped-def]
+def _message_class(type_name, definition=None):  # type: ignore[no-untyped-def]
     import roslib.message
 
     cls = roslib.message.get_message_class(type_name)
+    if cls is None and definition:
+        # A type no installed package has (cogarch_msgs): built from its full definition as
+        # rosbag builds the types of a bag, so both ends agree on its md5sum.
+        import genpy.dynamic
+
+        cls = genpy.dynamic.generate_dynamic(type_name, definition).get(type_name)
     if cls is None:
         raise ValueError(f"no ROS 1 message type '{type_name}' on this machine (is its "
                          "Debian package, e.g. python3-sensor-msgs, installed?)")
@@ -98,11 +105,12 @@ def serve(name):  # type: ignore[no-untyped-def]
         try:
             if op == "advertise":
                 publishers[header["topic"]] = rospy.Publisher(
-                    header["topic"], _message_class(header["type"]),
+                    header["topic"], _message_class(header["type"], header.get("definition")),
                     latch=bool(header.get("latch")), queue_size=10)
             elif op == "subscribe":
                 subscribers.append(rospy.Subscriber(header["topic"],
-                                                    _message_class(header["type"]),
+                                                    _message_class(header["type"],
+                                                                   header.get("definition")),
                                                     forward(header["topic"]), queue_size=10))
             elif op == "publish":
                 publisher = publishers[header["topic"]]

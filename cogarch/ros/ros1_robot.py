@@ -62,11 +62,25 @@ def ros1_typestore() -> Any:
     """rosbags' ROS 1 Noetic type store, with tf2_msgs/TFMessage added."""
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
+    from cogarch.ros.cogarch_msgs import DEFINITIONS
+
     store = get_typestore(Stores.ROS1_NOETIC)
     for name, text in _MISSING_ROS1.items():
         if name not in store.fielddefs:
             store.register(get_types_from_msg(text, name))
+    for name, text in DEFINITIONS.items():  # ROS 1 spells builtin_interfaces/Time 'time'
+        store.register(get_types_from_msg(text.replace("builtin_interfaces/Time", "time"),
+                                          name))
     return store
+
+
+def _definition(ros_type: str) -> str | None:
+    """The full ROS 1 definition of a type no ROS 1 package ships (cogarch_msgs), which the
+    bridge builds the message class from; None for the others."""
+    if not ros_type.startswith(OWN_TYPES):
+        return None
+    text, _md5 = ros1_typestore().generate_msgdef(ros_type, ros_version=1)
+    return text
 
 
 def _ros1_wire_name(ros_type: str) -> str:
@@ -164,8 +178,6 @@ class Ros1Node:
         self._queues: dict[str, deque[tuple[bytes, float]]] = {}
         self._readers: dict[str, Any] = {}
         self.errors: list[str] = []
-        #: Topics of cogarch_msgs types, which no ROS 1 master knows: not carried.
-        self.not_carried: list[str] = []
         ready: list[Any] = []
         started = threading.Event()
 
@@ -219,21 +231,16 @@ class Ros1Node:
 
     def writer(self, name: str, ros_type: str, qos: str = "default") -> Ros1Writer:
         topic = ros_topic(name, self.namespace)
-        if ros_type.startswith(NOT_ON_ROS1):
-            self.not_carried.append(topic)
-            return _NotCarried(topic)  # type: ignore[return-value]
         self._send({"op": "advertise", "topic": topic, "type": _ros1_wire_name(ros_type),
-                    "latch": qos == "latched"})
+                    "latch": qos == "latched", "definition": _definition(ros_type)})
         return Ros1Writer(self, topic)
 
     def reader(self, name: str, ros_type: str, qos: str = "default") -> Ros1Reader:
         topic = ros_topic(name, self.namespace)
-        if ros_type.startswith(NOT_ON_ROS1):
-            self.not_carried.append(topic)
-            return _NotCarried(topic)  # type: ignore[return-value]
         reader = Ros1Reader(ros_type, topic)
         self._readers[topic] = reader
-        self._send({"op": "subscribe", "topic": topic, "type": _ros1_wire_name(ros_type)})
+        self._send({"op": "subscribe", "topic": topic, "type": _ros1_wire_name(ros_type),
+                    "definition": _definition(ros_type)})
         return reader
 
     def close(self) -> None:
@@ -253,28 +260,9 @@ class Ros1Node:
             process.wait(timeout=10)
 
 
-#: Message packages that have no ROS 1 counterpart on a ROS 1 machine (cogarch's own: the
-#: bridge finds message classes through the installed Debian packages).
-NOT_ON_ROS1 = ("cogarch_msgs/",)
-
-
-class _NotCarried:
-    """A topic of a type ROS 1 does not have (:data:`NOT_ON_ROS1`): nothing is sent or
-    received on it (docs/ros2.md: speech without speakers, people only from a camera)."""
-
-    def __init__(self, topic: str) -> None:
-        self.topic = topic
-        self.count = 0
-        self.arrived: float | None = None
-
-    def write(self, message: Any) -> None:
-        pass
-
-    def take(self, n: int = 100) -> list[Any]:
-        return []
-
-    def latest(self) -> Any | None:
-        return None
+#: Message packages no ROS 1 machine has installed (cogarch's own): their definitions travel
+#: to the bridge, which builds the classes (genpy, as rosbag does for a bag's types).
+OWN_TYPES = ("cogarch_msgs/",)
 
 
 class Ros1Writer:
