@@ -311,6 +311,30 @@ def test_cli_bad_ros_options(tmp_path, capsys, one_room):
     assert "--adapter" in capsys.readouterr().err
 
 
+def test_cli_the_challenge_on_a_robot_bad_options(tmp_path, capsys, one_room):
+    """The served world's options go to the server; serving options need a challenge."""
+    from pathlib import Path
+
+    from cogarch.cli import main
+
+    challenge = str(Path(__file__).resolve().parents[1] / "examples" / "elevator_challenge")
+    assert main(["run", challenge, "--robot", "ros2", "--seed", "3"]) == 2
+    assert "--seed: the world is the robot's with --robot ros2" in capsys.readouterr().err
+    assert main(["run", challenge, "--robot", "ros2", "--fault", "no_press"]) == 2
+    assert "cogarch sim DIR --ros2" in capsys.readouterr().err
+    assert main(["run", challenge, "--namespace", "r1"]) == 2
+    assert "add --robot ros2" in capsys.readouterr().err
+    assert main(["run", challenge, "--robot", "ros2", "--use-sim-time",
+                 "--robot-rate", "2"]) == 2
+    assert "leave out --robot-rate" in capsys.readouterr().err
+    scenario = tmp_path / "room.yaml"
+    scenario.write_text(one_room)
+    assert main(["sim", str(scenario), "--ros2", "--fault", "no_press"]) == 2
+    assert "for a challenge directory" in capsys.readouterr().err
+    assert main(["sim", str(scenario), "--world", "less_helpful"]) == 2
+    assert "for serving a challenge" in capsys.readouterr().err
+
+
 def test_a_missing_robot_is_one_clear_error(tmp_path, capsys, one_room):
     from cogarch.cli import main
 
@@ -469,3 +493,42 @@ def test_use_sim_time_without_a_clock_is_one_clear_error():
             clock.now()
     finally:
         node.close()
+
+
+@pytest.mark.slow  # ~80 s at load 12: the arena's world and the mission in one process
+def test_the_elevator_mission_on_the_served_challenge_stops_at_its_time_limit(tmp_path):
+    """A few seconds of the challenge over DDS (the served arena in a thread): the mission
+    reads the data hub, sets off for the elevator and stops at the time limit with that
+    reason, leaving the robot standing; the served world's passengers are ticked with it.
+    (The whole run: the slow test in test_ros2_e2e.py.)"""
+    import threading
+    from pathlib import Path
+
+    from cogarch.elevator.remote import run_challenge_on_robot
+    from cogarch.elevator.served import served_challenge
+    from cogarch.ros.robot_link import RobotLink
+    from cogarch.ros.sim_server import SimRobotServer
+
+    challenge = Path(__file__).resolve().parents[1] / "examples" / "elevator_challenge"
+    world, behaviour, _config = served_challenge(challenge, seed=0)
+    d = domain()
+    server = SimRobotServer(world, dds.DdsNode(d, loopback=True), behaviour=behaviour)
+    server.step()  # compile the laser's kernels before the mission's watchdog starts
+    done = threading.Event()
+    serving = threading.Thread(target=server.serve, kwargs={"until": done.is_set}, daemon=True)
+    serving.start()
+    try:
+        result = run_challenge_on_robot(challenge, RobotLink(domain_id=d, loopback=True),
+                                        out=tmp_path / "mission", time_limit=6.0)
+    finally:
+        done.set()
+        serving.join(timeout=30)
+        server.node.close()
+    assert not result.success
+    assert "time limit of 6 s" in result.failure or "did not finish" in result.failure
+    states = [s["state"] for s in result.report["states"]]
+    assert "get_shop_list" in states and "approach_elevator" in states
+    assert result.report["goal_shop"] == "shop_03" and result.report["commands_sent"] >= 1
+    assert world.robot.cmd_v == 0.0 and world.robot.cmd_w == 0.0  # left standing
+    assert behaviour.clock.now() == pytest.approx(world.time)  # the passengers kept pace
+    assert (tmp_path / "mission" / "report.json").is_file()

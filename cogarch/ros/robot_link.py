@@ -100,6 +100,7 @@ class RobotLink:
 
 def add_adapter_arguments(parser: argparse.ArgumentParser, flag: str = "--adapter") -> None:
     """``--adapter {sim,ros2,ros1}``, ``--namespace``, ``--domain-id`` and ``--rate``."""
+    parser.set_defaults(adapter_flag=flag)  # errors name the flag this command has
     group = parser.add_argument_group("robot (default: the built-in simulator)")
     group.add_argument(flag, dest="adapter", choices=ADAPTERS, default="sim",
                        help="sim (default): the scenario's simulated robot in this process; "
@@ -131,8 +132,9 @@ def robot_link(args: argparse.Namespace) -> RobotLink | None:
     if kind == "sim":
         if getattr(args, "namespace", "") or getattr(args, "domain_id", None) is not None \
                 or getattr(args, "use_sim_time", False):
+            flag = getattr(args, "adapter_flag", "--adapter")
             raise ConfigError("--namespace, --domain-id and --use-sim-time are for a ROS "
-                              "robot: add --adapter ros2 (or ros1)", key="--adapter")
+                              f"robot: add {flag} ros2 (or ros1)", key=flag)
         return None
     if not rate > 0:
         raise ConfigError(f"expected a rate > 0, got {rate}", key="--robot-rate")
