@@ -44,7 +44,8 @@ def serve_and_run(tmp_path: Path, mission: Path, scenario: Path, rate: float,
         run = subprocess.run(
             [sys.executable, "-m", "cogarch", "mission", str(mission), "--scenario",
              str(scenario), "--adapter", "ros2", "--loopback", "--domain-id", d,
-             "--robot-rate", str(rate), "--time-limit", str(time_limit), "--quiet",
+             *(() if "--use-sim-time" in extra else ("--robot-rate", str(rate))),
+             "--time-limit", str(time_limit), "--quiet",
              "--out", str(tmp_path / "mission"), *extra],
             env=_env(), capture_output=True, text=True, timeout=60 + 4 * time_limit / rate)
         wall = time.monotonic() - started
@@ -89,6 +90,24 @@ def test_a_mission_over_dds_reaches_its_goal_as_in_one_process(tmp_path, one_roo
     assert abs(alone.world.robot.x - x) < 0.3
     assert served["collisions"] == 0 and served["commands"] > 10
     assert not (tmp_path / "mission" / "metrics.json").exists()  # no ground truth on that side
+
+
+@pytest.mark.slow  # ~1 min: a simulator served at 3x, the mission on its /clock
+def test_a_mission_on_the_robots_clock_keeps_the_pace_of_a_faster_simulator(
+        tmp_path, one_room, to_desk_mission):
+    mission, scenario = tmp_path / "mission.yaml", tmp_path / "room.yaml"
+    mission.write_text(to_desk_mission)
+    scenario.write_text(one_room)
+    # Robot time passes 3x while the planner plans (13 s wall at load 12: 40 s of robot time).
+    run, served, wall = serve_and_run(tmp_path, mission, scenario, rate=3.0, time_limit=240,
+                                      extra=("--use-sim-time",))
+    assert run.returncode == 0 and run.stdout.startswith("outcome: succeeded"), \
+        run.stdout + run.stderr
+    x, y, _ = served["pose"]
+    assert abs(x - 4.5) < 0.3 and abs(y - 1.5) < 0.3, served
+    summary = json.loads((tmp_path / "mission" / "summary.json").read_text())
+    print(f"\non /clock at 3x: {summary.get('sim_time_s', summary.get('time'))} s robot time "
+          f"in {wall:.1f} s wall, server late steps {served['late_steps']} of {served['steps']}")
 
 
 @pytest.mark.slow  # ~6 min on a loaded 2-core machine: the run in one process, then ~240 s

@@ -8,7 +8,8 @@ behind under load. :class:`RobotClock` is that clock behind cogarch's
 
 A robot whose ``/clock`` stops is not waited for forever: after ``silence`` wall seconds
 without a new time, the clock goes on at wall pace from the last ``/clock`` (so the
-navigation's watchdog sees the silent robot and the mission's time limits still pass).
+navigation's watchdog sees the silent robot and the mission's time limits still pass). Once
+the robot's node is closed (the run is over), the clock stays at the last time it gave.
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ class RobotClock:
 
     def __init__(self, reader: Any, *, wait: float = 15.0, silence: float = 1.0,
                  poll: float = 0.002) -> None:
-        self.reader = reader
+        self.reader: Any = reader
         self.wait = float(wait)
         self.silence = float(silence)
         self.poll = float(poll)
@@ -48,7 +49,16 @@ class RobotClock:
         self._given = -float("inf")  # never backwards, when /clock comes back after a silence
 
     def _take(self) -> None:
-        messages = self.reader.take()
+        if self.reader is None:
+            return
+        try:
+            messages = self.reader.take()
+        except Exception:  # noqa: BLE001 - the robot's node was closed: the run is over
+            if self._t is None:
+                raise
+            self.reader = None  # the clock stops at the robot's last time
+            self._at = float("inf")
+            return
         if messages:
             t = max(seconds(m.clock) for m in messages)
             if self._t is None or t > self._t:
@@ -65,7 +75,7 @@ class RobotClock:
                                    "/clock)")
                 time.sleep(0.01)
                 self._take()
-        quiet = time.monotonic() - self._at
+        quiet = max(0.0, time.monotonic() - self._at)
         self._given = max(self._given,
                           self._t + (quiet - self.silence if quiet > self.silence else 0.0))
         return self._given
