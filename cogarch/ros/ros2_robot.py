@@ -20,8 +20,12 @@ map                   nav_msgs/OccupancyGrid       latched             in
 camera image, depth   sensor_msgs/Image            sensor data         in
 camera_info           sensor_msgs/CameraInfo       sensor data         in
 heard                 std_msgs/String              default             in
+speech/heard          cogarch_msgs/Utterance       default             in
+people/observations   cogarch_msgs/PersonObs.Array sensor data         in (no camera)
+people/names          cogarch_msgs/PersonObs.Array default             in
 cmd_vel               geometry_msgs/Twist          default (reliable)  out
 say                   std_msgs/String              default             out
+speech/said           cogarch_msgs/Utterance       default             out
 people, people/poses  MarkerArray, PoseArray       default             out
 costmaps, plan        OccupancyGrid, Path          latched / default   out
 ====================  ===========================  ==================  =========
