@@ -62,11 +62,25 @@ def ros1_typestore() -> Any:
     """rosbags' ROS 1 Noetic type store, with tf2_msgs/TFMessage added."""
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
+    from cogarch.ros.cogarch_msgs import DEFINITIONS
+
     store = get_typestore(Stores.ROS1_NOETIC)
     for name, text in _MISSING_ROS1.items():
         if name not in store.fielddefs:
             store.register(get_types_from_msg(text, name))
+    for name, text in DEFINITIONS.items():  # ROS 1 spells builtin_interfaces/Time 'time'
+        store.register(get_types_from_msg(text.replace("builtin_interfaces/Time", "time"),
+                                          name))
     return store
+
+
+def _definition(ros_type: str) -> str | None:
+    """The full ROS 1 definition of a type no ROS 1 package ships (cogarch_msgs), which the
+    bridge builds the message class from; None for the others."""
+    if not ros_type.startswith(OWN_TYPES):
+        return None
+    text, _md5 = ros1_typestore().generate_msgdef(ros_type, ros_version=1)
+    return text
 
 
 def _ros1_wire_name(ros_type: str) -> str:
@@ -218,14 +232,15 @@ class Ros1Node:
     def writer(self, name: str, ros_type: str, qos: str = "default") -> Ros1Writer:
         topic = ros_topic(name, self.namespace)
         self._send({"op": "advertise", "topic": topic, "type": _ros1_wire_name(ros_type),
-                    "latch": qos == "latched"})
+                    "latch": qos == "latched", "definition": _definition(ros_type)})
         return Ros1Writer(self, topic)
 
     def reader(self, name: str, ros_type: str, qos: str = "default") -> Ros1Reader:
         topic = ros_topic(name, self.namespace)
         reader = Ros1Reader(ros_type, topic)
         self._readers[topic] = reader
-        self._send({"op": "subscribe", "topic": topic, "type": _ros1_wire_name(ros_type)})
+        self._send({"op": "subscribe", "topic": topic, "type": _ros1_wire_name(ros_type),
+                    "definition": _definition(ros_type)})
         return reader
 
     def close(self) -> None:
@@ -243,6 +258,11 @@ class Ros1Node:
         except (OSError, subprocess.TimeoutExpired, ValueError):
             process.kill()
             process.wait(timeout=10)
+
+
+#: Message packages no ROS 1 machine has installed (cogarch's own): their definitions travel
+#: to the bridge, which builds the classes (genpy, as rosbag does for a bag's types).
+OWN_TYPES = ("cogarch_msgs/",)
 
 
 class Ros1Writer:
@@ -293,18 +313,22 @@ def make_ros1_robot(link: Any, scenario: Any) -> tuple[Any, Any]:
     from cogarch.ros.ros2_robot import RobotTopics, Ros2Robot, Ros2RobotComponent
 
     node = Ros1Node(link.namespace, name="cogarch_mission")
+    from cogarch.tier4_skills.people.field_of_view import SensorView
+
     robot = Ros2Robot(node, RobotTopics().with_overrides(link.topics),
-                      radius=scenario.robot.radius, sensor_timeout=link.sensor_timeout)
+                      radius=scenario.robot.radius, sensor_timeout=link.sensor_timeout,
+                      people_sensor_view=SensorView.from_spec(scenario.people_sensor))
     return robot, Ros2RobotComponent(waypoints=dict(scenario.waypoints), wait=link.wait)
 
 
 def main_serve_ros1(scenario: str, *, seed: int | None, namespace: str, rate: float,
-                    duration: float | None, out: str | None = None) -> int:
+                    duration: float | None, out: str | None = None,
+                    faults: tuple[str, ...] = (), world_kind: str = "helpful") -> int:
     """``cogarch sim SCENARIO --ros1``: the simulator through rospy ($ROS_MASTER_URI)."""
     from cogarch.ros.sim_server import main_serve
 
     return main_serve(scenario, seed=seed, domain_id=None, namespace=namespace, rate=rate,
-                      duration=duration, out=out,
+                      duration=duration, out=out, faults=faults, world_kind=world_kind,
                       node_factory=lambda: Ros1Node(namespace, name="cogarch_sim"))
 
 
