@@ -81,6 +81,31 @@ class _StampEachPerson(SocialLayer):
         self.keep_out.after(master, window)
 
 
+def _written_grids_identical(people_per_round: list[list[Person]]) -> bool:
+    """Whether the layer and the reference write the same costs and keep-out record, round
+    by round (a faster figure for different costs would compare nothing)."""
+    layers = (SocialLayer(), _StampEachPerson())
+    # Costs already there (walls' inflation, some cells lethal) for the keep-out record.
+    background = np.random.default_rng(2).choice(
+        np.array([0, 0, 0, 40, 120, 253, 254], dtype=np.uint8), size=(200, 200))
+    costmaps = []
+    for layer in layers:
+        costmap = LayeredCostmap(Costmap2D(200, 200, 0.05, -5.0, -5.0))
+        costmap.add_layer(layer)
+        costmaps.append(costmap)
+    for people in people_per_round:
+        for layer, costmap in zip(layers, costmaps):
+            costmap.master.grid[...] = background
+            layer.set_people(people)
+            layer.update_bounds(0.0, 0.0, 0.0, Bounds())
+            layer.update_costs(costmap.master, costmap.master.full_window())
+        (a, b), (ra, rb) = [c.master.grid for c in costmaps], [x.keep_out for x in layers]
+        if not (np.array_equal(a, b) and np.array_equal(ra.mask, rb.mask)
+                and np.array_equal(ra.below[ra.mask], rb.below[rb.mask])):
+            return False
+    return True
+
+
 def _social_layer_rows(quick: bool) -> list[dict]:
     rng = np.random.default_rng(0)
     rounds = 50 if quick else 300
@@ -93,11 +118,13 @@ def _social_layer_rows(quick: bool) -> list[dict]:
     social = _layer_update(SocialLayer(), people_per_round)
     each = _layer_update(_StampEachPerson(), people_per_round)
     proxemic = _layer_update(ProxemicLayer(), people_per_round)
+    same = _written_grids_identical(people_per_round[:10])
     return [{"benchmark": "social layer update, 20 people, 200x200 local costmap",
              "measured": social, "unit": "ms (median)", "target": "<= 0.1 ms",
-             "passed": social <= 0.1,
+             "passed": social <= 0.1 and same,
              "reference": f"same kernels stamped person by person with np.maximum (the "
-                          f"previous implementation) {each:.3g} ms ({each / social:.1f}x); "
+                          f"previous implementation) {each:.3g} ms ({each / social:.1f}x, "
+                          f"{'identical grids' if same else 'DIFFERENT GRIDS'}); "
                           f"Lu & Smart proxemic layer, same people: {proxemic:.3g} ms"}]
 
 

@@ -294,21 +294,36 @@ class SocialLayer(PeopleLayer):
         bank = self._bank
         if len(bank) > _CACHE_SIZE:  # walkers of ever new headings: start afresh
             self._bank = bank = _KernelBank()
-        index = []
-        for key in self._keys(self.people, resolution):
-            k = bank.index.get(key)
+        people = self.people
+        table, default = self.personal_zone_radius, self.personal_zone_radius[DEFAULT_MOOD]
+        # One pass over the people in Python (this runs on every change of them); the
+        # kernel keys are worked out for all of them at once, compiled.
+        flat: list[float] = []
+        extend = flat.extend  # a flat list: numpy reads it ~3x faster than tuples
+        for p in people:
+            extend((p.x, p.y, p.vx, p.vy, round(self.zone_radius(p), 6)
+                    if p.mood_probabilities else table.get(p.mood, default)))
+        state = np.array(flat, dtype=np.float64).reshape(-1, 5)
+        codes = _codes(state, STILL_SPEED, self.factor, _SPEED_BIN, _HEADING_BINS).tolist()
+        radii = state[:, 4].tolist()
+        res = float(resolution)
+        index = bank.index
+        kernel_of = []
+        for radius, code in zip(radii, codes):
+            k = index.get((radius, res, code))
             if k is None:
-                k = bank.add(key, *self._kernel(key))
-            index.append(k)
-        k = self._kernel_of = np.array(index, dtype=np.int64)
-        cells = self._cells = np.array([(p.x, p.y) for p in self.people],
-                                       dtype=np.float64).reshape(-1, 2)
+                key = (radius, res) if code < 0 else \
+                    (radius, res, code // _HEADING_BINS, code % _HEADING_BINS)
+                k = bank.add((radius, res, code), *self._kernel(key))
+            kernel_of.append(k)
+        k = self._kernel_of = np.array(kernel_of, dtype=np.int64)
+        cells = self._cells = np.ascontiguousarray(state[:, :2])
         self._area = Bounds()
         if len(k):
             # The kernels' own extents, in metres: every cell they may write, with one cell
             # to spare for where in its cell the person stands.
             self._area.include(*_extent(cells, k, bank.centre_row, bank.centre_col,
-                                        bank.height, bank.width, float(resolution)))
+                                        bank.height, bank.width, res))
         self._prepared = (self.people, resolution)
 
     def update_bounds(self, robot_x: float, robot_y: float, robot_yaw: float,
@@ -355,7 +370,9 @@ class _KernelBank:
         self.centre_row = np.zeros(0, dtype=np.int64)
         self.centre_col = np.zeros(0, dtype=np.int64)
         self.body = np.zeros((0, 4), dtype=np.int64)
-        self.spans = np.zeros((0, 2), dtype=np.int64)    # per kernel row: first, last + 1
+        # Per kernel row: first, last + 1 written column; first, last + 1 body column (the
+        # body is a disk, so its cells in a row are one span).
+        self.spans = np.zeros((0, 4), dtype=np.int64)
         self.span_offset = np.zeros(1, dtype=np.int64)   # kernel k's rows: [k], [k + 1]
 
     def __len__(self) -> int:
@@ -378,7 +395,12 @@ class _KernelBank:
         self.centre_row = np.append(self.centre_row, centre_row)
         self.centre_col = np.append(self.centre_col, centre_col)
         self.body = np.vstack([self.body, np.array([body], dtype=np.int64)])
-        self.spans = np.vstack([self.spans, np.stack([first, last], axis=1).astype(np.int64)])
+        solid_rows = kernel >= INSCRIBED_INFLATED_OBSTACLE
+        body_first = np.where(solid_rows.any(axis=1), solid_rows.argmax(axis=1), 0)
+        body_last = np.where(solid_rows.any(axis=1),
+                             kernel.shape[1] - solid_rows[:, ::-1].argmax(axis=1), 0)
+        self.spans = np.vstack([self.spans, np.stack([first, last, body_first, body_last],
+                                                     axis=1).astype(np.int64)])
         self.span_offset = np.append(self.span_offset, len(self.spans))
         return k
 
@@ -398,6 +420,23 @@ def _bins(velocity: np.ndarray, still_speed: float, factor: float, speed_bin: fl
                                   / (2 * math.pi / heading_bins))) % heading_bins
         walking[j] = speed >= still_speed and factor != 0
     return speeds, headings, walking
+
+
+@njit(cache=True)
+def _codes(state: np.ndarray, still_speed: float, factor: float, speed_bin: float,
+           heading_bins: int) -> np.ndarray:  # pragma: no cover - compiled
+    """Per person (rows of x, y, vx, vy, radius): speed bin * heading_bins + heading bin for
+    a walker, -1 for someone standing (the kernel key besides the radius)."""
+    codes = np.empty(state.shape[0], dtype=np.int64)
+    for j in range(state.shape[0]):
+        speed = math.hypot(state[j, 2], state[j, 3])
+        if speed >= still_speed and factor != 0:
+            heading = int(np.rint(math.atan2(state[j, 3], state[j, 2])
+                                  / (2 * math.pi / heading_bins))) % heading_bins
+            codes[j] = int(np.rint(speed / speed_bin)) * heading_bins + heading
+        else:
+            codes[j] = -1
+    return codes
 
 
 @njit(cache=True)
@@ -436,22 +475,24 @@ def _stamp_all(grid: np.ndarray, below: np.ndarray, mask: np.ndarray, row0: int,
         # The person's cell, as Costmap2D.world_to_map floors it.
         tops[j] = int(math.floor((people[j, 1] - origin_y) / resolution)) - centre_row[k]
         lefts[j] = int(math.floor((people[j, 0] - origin_x) / resolution)) - centre_col[k]
-    # First the bodies, against the costs before this layer wrote anything.
+    # First the bodies, against the costs before this layer wrote anything (nothing is
+    # written in this pass, so a cell under two bodies is recorded the same way twice).
     for j in range(n):
         k = kernel_of[j]
-        top, left, w, base = tops[j], lefts[j], width[k], offset[k]
-        for kr in range(body[k, 0], body[k, 1]):
-            r = top + kr
-            if r < row0 or r >= row1:
+        top, left = tops[j], lefts[j]
+        first_row = span_offset[k]
+        for kr in range(max(body[k, 0], row0 - top), min(body[k, 1], row1 - top)):
+            c_lo = max(col0 - left, spans[first_row + kr, 2])
+            c_hi = min(col1 - left, spans[first_row + kr, 3])
+            if c_lo >= c_hi:
                 continue
-            for kc in range(body[k, 2], body[k, 3]):
-                c = left + kc
-                if c < col0 or c >= col1:
-                    continue
-                if data[base + kr * w + kc] >= INSCRIBED_INFLATED_OBSTACLE \
-                        and grid[r, c] < INSCRIBED_INFLATED_OBSTACLE and not mask[r, c]:
-                    mask[r, c] = True
-                    below[r, c] = grid[r, c]
+            r = top + kr
+            was = grid[r, left + c_lo:left + c_hi]
+            keep = below[r, left + c_lo:left + c_hi]
+            raised = mask[r, left + c_lo:left + c_hi]
+            for i in range(was.shape[0]):
+                keep[i] = was[i]
+                raised[i] = was[i] < INSCRIBED_INFLATED_OBSTACLE
     for j in range(n):
         k = kernel_of[j]
         top, left, w, base = tops[j], lefts[j], width[k], offset[k]
