@@ -138,3 +138,74 @@ def test_the_robot_stands_for_a_negative_walker_crossing_its_path_then_goes_on()
     # velocity prediction foresees, so not the whole 1.6 m).
     _, never = crossing_run(0.0)
     assert min(d for d, _, _ in trace) >= min(d for d, _, _ in never) + 0.25
+
+
+# ---------------------------------------------------------------- beats (walkers to and fro)
+def _patrol(decider: WalkerYield, cycles: int = 1, rate: float = 10.0) -> float:
+    """Feed a walker patrolling x = 3, y 1.0 .. 5.0 at 0.5 m/s (1 s stop at each end), seen as
+    a new track each leg (the tracker loses walkers out of view); the time at the end."""
+    t, leg = 0.0, 0
+    for _ in range(cycles):
+        for y0, y1 in ((5.0, 1.0), (1.0, 5.0)):
+            steps = int(abs(y1 - y0) / 0.5 * rate)
+            vy = 0.5 if y1 > y0 else -0.5
+            for i in range(steps):
+                y = y0 + vy * i / rate
+                decider.observe([Walker(f"track_{leg}", 3.0, y, 0.0, vy, 1.6)], t)
+                t += 1.0 / rate
+            for _ in range(int(rate)):  # the stop at the end: standing
+                decider.observe([Walker(f"track_{leg}", 3.0, y1, 0.0, 0.0, 1.6)], t)
+                t += 1.0 / rate
+            leg += 1
+    return t
+
+
+def test_a_beat_is_learned_from_tracks_whatever_their_ids() -> None:
+    decider = WalkerYield()
+    _patrol(decider)
+    assert len(decider.beats) == 1
+    beat = decider.beats[0]
+    ends = sorted(float(v) for v in beat.point(np.array([beat.lo, beat.hi]))[:, 1])
+    assert ends == pytest.approx([1.0, 5.0], abs=0.1)
+    assert beat.lo_turn and beat.hi_turn and beat.speed == pytest.approx(0.5, abs=0.05)
+    assert beat.waits and min(beat.waits) == pytest.approx(1.0, abs=0.2)
+
+
+def test_a_beat_predicts_the_walker_back_from_its_far_end() -> None:
+    decider = WalkerYield()
+    now = _patrol(decider)
+    # Seen last standing at y = 5 (the far end); then going down again.
+    decider.observe([Walker("again", 3.0, 4.0, 0.0, -0.5, 1.6)], now)
+    beat = decider.beats[0]
+    y = beat.point(beat.predict(np.array([0.0, 4.0, 8.0, 12.0]), (1.0,)))[0, :, 1]
+    # 4.0 -> 2.0 -> 1.0 (at the end at 6 s, stands 1 s, back up) -> 1.5 ... -> 3.5
+    assert y == pytest.approx([4.0, 2.0, 1.5, 3.5], abs=0.15)
+
+
+def test_the_robot_stands_for_a_walker_it_cannot_see_on_a_known_beat() -> None:
+    decider = WalkerYield()
+    now = _patrol(decider)
+    decider.observe([Walker("again", 3.0, 4.5, 0.0, -0.5, 1.6)], now)
+    # The robot's way crosses the beat at y = 2; the walker, out of view now, comes down.
+    path = np.stack([np.linspace(0.0, 7.0, 71), np.full(71, 2.0)], axis=1)
+    far = (0.0, 2.0, 0.0)  # 3 m off: it goes on while a second more leaves a safe place
+    assert decider.decide(far, path, 0.3, [], 0.1, now=now + 0.5, people=[]) is None
+    pose = (1.25, 2.0, 0.0)  # at the edge of the walker's zone round the beat: it stands
+    conflict = decider.decide(pose, path, 0.3, [], 0.1, now=now + 0.5, people=[])
+    assert conflict is not None and conflict.person == decider.beats[0].id
+    assert conflict.look_at is not None and conflict.look_at[1] < 4.5  # where they are now
+    (x0, y0, x1, y1, reach), = decider.lanes()  # and it is a lane to go round
+    assert (x0, x1) == pytest.approx((3.0, 3.0), abs=0.1) and reach == pytest.approx(1.7)
+    assert sorted((y0, y1)) == pytest.approx([0.7, 5.3], abs=0.15)
+
+
+def test_a_standing_person_is_no_beat() -> None:
+    decider = WalkerYield()
+    rng = np.random.default_rng(0)
+    for i in range(300):  # tracker noise round a standing person, up to ~0.25 m/s
+        vx, vy = rng.normal(0.0, 0.15, 2)
+        decider.observe([Walker("still", 2.0 + rng.normal(0, 0.05), 0.5 + rng.normal(0, 0.05),
+                                float(vx), float(vy), 1.6)], i * 0.1)
+    pose, path = (0.0, 0.0, 0.0), PATH
+    assert decider.decide(pose, path, 0.3, [], 0.1, now=30.0, people=[]) is None
+    assert decider.lanes() == []

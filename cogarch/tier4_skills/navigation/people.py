@@ -25,6 +25,9 @@ class Person:
         mood_probabilities: the people tracker's mood belief, ((mood, probability), ...),
             or None when no face reading has counted yet (the social layer then sizes the
             zone by ``mood``; with a belief, by :func:`cogarch.proxemics.zone_radius_of_belief`).
+        mood_observed: False when the people tracker says no face reading of this person
+            ever counted (``mood`` is then the paper's default, not a reading); True when it
+            did or nobody says (a mood given by a scenario or another node).
     """
 
     id: str
@@ -35,6 +38,7 @@ class Person:
     vy: float = 0.0
     mood: str = DEFAULT_MOOD
     mood_probabilities: tuple[tuple[str, float], ...] | None = None
+    mood_observed: bool = True
 
     @property
     def speed(self) -> float:
@@ -66,7 +70,8 @@ def people_from_graph(graph: Any, frame: str = "map") -> list[Person]:
         except (TypeError, ValueError, IndexError):
             vx = vy = 0.0
         people.append(Person(node_id, x, y, yaw, vx, vy, normalise_mood(attrs.get("mood")),
-                             _belief(attrs.get("mood_probabilities"))))
+                             _belief(attrs.get("mood_probabilities")),
+                             attrs.get("mood_observed") is not False))
     return people
 
 

@@ -445,7 +445,15 @@ class NavigationSkill(Component):
     def _plan(self, pose: Pose, now: float) -> bool:
         assert self.global_costmap is not None and self.goal is not None
         aim = self._aim(pose)
-        result = self.global_planner.plan(self.global_costmap.master, (pose[0], pose[1]), aim)
+        result = None
+        round_lanes = self._lanes_grid(pose, aim)
+        if round_lanes is not None:  # go round the walkers' lanes when a way round exists
+            result = self.global_planner.plan(round_lanes, (pose[0], pose[1]), aim)
+            if not result.ok:
+                result = None
+        if result is None:
+            result = self.global_planner.plan(self.global_costmap.master, (pose[0], pose[1]),
+                                              aim)
         self._last_plan_time = now
         self._need_plan = False
         self.last_plan = result
@@ -484,6 +492,43 @@ class NavigationSkill(Component):
         if self._initial_length == 0.0:
             self._initial_length = max(_length(self.path), 1e-6)
         return True
+
+    def _lanes_grid(self, pose: Pose, aim: tuple[float, float]) -> Costmap2D | None:
+        """The global costmap with the lanes of the walkers whose beat crossed the way
+        (:meth:`WalkerYield.lanes`, mood mode) made non-enterable, or None when there are
+        none. A lane the robot or its aim is in is left out: the yield decides there."""
+        if self.social_mode != "mood" or self.global_costmap is None:
+            return None
+        lanes = self.walker_yield.lanes()
+        if not lanes:
+            return None
+        master = self.global_costmap.master
+        grid = None
+        for x0, y0, x1, y1, reach in lanes:
+            if _segment_distance(aim[0], aim[1], x0, y0, x1, y1) < reach or \
+                    _segment_distance(pose[0], pose[1], x0, y0, x1, y1) < reach - _LANE_EDGE:
+                continue  # the goal is in it, or the robot is well inside it
+            c0, r0 = master.world_to_map_unbounded(min(x0, x1) - reach, min(y0, y1) - reach)
+            c1, r1 = master.world_to_map_unbounded(max(x0, x1) + reach, max(y0, y1) + reach)
+            c0, r0 = max(c0, 0), max(r0, 0)
+            c1, r1 = min(c1 + 1, master.width), min(r1 + 1, master.height)
+            if c0 >= c1 or r0 >= r1:
+                continue
+            cx = master.origin_x + (np.arange(c0, c1) + 0.5) * master.resolution
+            cy = master.origin_y + (np.arange(r0, r1) + 0.5) * master.resolution
+            inside = _segment_distance(cx[None, :], cy[:, None], x0, y0, x1, y1) < reach
+            if grid is None:
+                grid = master.grid.copy()
+            # Where the robot stands stays free: it may have drifted just inside the edge.
+            inside &= np.hypot(cx[None, :] - pose[0], cy[:, None] - pose[1]) > _LANE_EDGE
+            window = grid[r0:r1, c0:c1]
+            window[inside] = np.maximum(window[inside], INSCRIBED_INFLATED_OBSTACLE)
+        if grid is None:
+            return None
+        out = Costmap2D(master.width, master.height, master.resolution, master.origin_x,
+                        master.origin_y)
+        out.grid = grid
+        return out
 
     def _blocked_only_by_people(self, pose: Pose) -> bool:
         """Whether the goal would be reachable without the people layers' keep-out cells."""
@@ -638,22 +683,43 @@ class NavigationSkill(Component):
 
     def _yield_to_walkers(self, pose: Pose, dt: float) -> bool:
         """Stand still this cycle for a walker whose zone is about to cross the path (mood
-        mode; bounded, see :mod:`yielding`); whether the robot stands."""
+        mode; bounded, see :mod:`yielding`), turned to watch them; whether the robot stands."""
         if self.social_mode != "mood" or not self.walker_yield.enabled:
             return False
         skip = self.approach.person if self.approach is not None else None
-        walkers = [Walker(p.id, p.x, p.y, p.vx, p.vy, self.zone_radius(p))
-                   for p in self._people if p.id != skip
-                   and p.speed >= self.walker_yield.min_speed]
-        if not walkers and self.walker_yield.yielding_to is None:
+        people = [Walker(p.id, p.x, p.y, p.vx, p.vy, self._yield_radius(p))
+                  for p in self._people if p.id != skip]
+        walkers = [w for w in people if math.hypot(w.vx, w.vy) >= self.walker_yield.min_speed]
+        if not people and not self.walker_yield.beats and self.walker_yield.yielding_to is None:
             return False
         conflict = self.walker_yield.decide(pose, self._path_points(),
-                                            self.local_planner.max_vel_x, walkers, dt)
+                                            self.local_planner.max_vel_x, walkers, dt,
+                                            now=self.now, people=people,
+                                            turn_rate=self.local_planner.max_vel_theta)
         if conflict is None:
             return False
-        self._send(0.0, 0.0)
+        turn = 0.0
+        if conflict.look_at is not None:  # watch the walker: the camera sees ahead only
+            error = math.atan2(conflict.look_at[1] - pose[1], conflict.look_at[0] - pose[0]) \
+                - pose[2]
+            error = math.atan2(math.sin(error), math.cos(error))
+            limit = self.local_planner.max_vel_theta
+            turn = max(-limit, min(limit, 1.5 * error)) if abs(error) > 0.1 else 0.0
+        self._send(0.0, turn)
         self._progress_anchor = None  # standing on purpose is not being stuck
         return True
+
+    def _yield_radius(self, person: Person) -> float:
+        """The zone a walker is yielded to: theirs once their mood was read; the largest of
+        the table while it never was (the zone in the costmaps stays the paper's neutral one:
+        waiting for someone whose mood is unknown as for the touchiest costs only time, a
+        walker met inside their real zone is an intrusion)."""
+        layer = self._social_layer()
+        if person.mood_observed or person.mood_probabilities:
+            return self.zone_radius(person)
+        if layer is None:
+            return self.zone_radius(person)
+        return max(layer.personal_zone_radius.values())
 
     @property
     def yielding_to(self) -> str | None:
@@ -724,7 +790,8 @@ def _rate(config: NavigationConfig, section: str, key: str) -> float:
 def _walker_yield(config: NavigationConfig) -> WalkerYield:
     """``behavior_server.walker_yield`` as a :class:`WalkerYield`."""
     params = dict(config.section("behavior_server").get("walker_yield") or {})
-    known = ("max_wait", "horizon", "step", "margin", "min_speed")
+    known = ("max_wait", "horizon", "step", "margin", "min_speed", "beat_horizon",
+             "turn_wait", "beat_memory")
     for name, value in params.items():
         key = f"behavior_server.walker_yield.{name}"
         if name not in known:
@@ -739,6 +806,18 @@ def _walker_yield(config: NavigationConfig) -> WalkerYield:
     except ConfigError as exc:
         raise ConfigError(exc.message, file=config.source,
                           line=config.lines.get(exc.key or ""), key=exc.key) from None
+
+
+#: m: a robot this near a walker's lane edge (inside) plans round it from where it stands.
+_LANE_EDGE = 0.35
+
+
+def _segment_distance(px, py, x0: float, y0: float, x1: float, y1: float):  # type: ignore[no-untyped-def]
+    """Distance from point(s) (px, py) to the segment (x0, y0)-(x1, y1)."""
+    dx, dy = x1 - x0, y1 - y0
+    length2 = dx * dx + dy * dy
+    t = 0.0 if length2 == 0 else np.clip(((px - x0) * dx + (py - y0) * dy) / length2, 0.0, 1.0)
+    return np.hypot(px - x0 - t * dx, py - y0 - t * dy)
 
 
 def _length(path: list[tuple[float, float]]) -> float:
