@@ -93,6 +93,9 @@ behavior_server:
     max_wait: 15.0                  # s per person and goal at most, then go on (0: never yield)
     horizon: 5.0                    # s: robot (along its path) and walkers predicted this far
     margin: 0.1                     # m added to each zone (the people tracker's error)
+    beat_horizon: 20.0              # s: the way checked this far against a learned beat's walker
+    turn_wait: 3.0                  # s a walker may stand at a beat's end until one is watched
+    beat_memory: 60.0               # s a beat is remembered after its walker was last seen
   recoveries: [clear_costmaps, spin, backup]
   spin: {angle: 6.283, speed: 1.0, time_allowance: 10.0}
   backup: {distance: 0.15, speed: 0.05, time_allowance: 10.0}

@@ -493,6 +493,8 @@ def _stamp_all(grid: np.ndarray, below: np.ndarray, mask: np.ndarray, row0: int,
             for i in range(was.shape[0]):
                 keep[i] = was[i]
                 raised[i] = was[i] < INSCRIBED_INFLATED_OBSTACLE
+    flat = grid.reshape(grid.size)  # a view: the master grid is C-contiguous
+    stride = grid.shape[1]
     for j in range(n):
         k = kernel_of[j]
         top, left, w, base = tops[j], lefts[j], width[k], offset[k]
@@ -503,7 +505,10 @@ def _stamp_all(grid: np.ndarray, below: np.ndarray, mask: np.ndarray, row0: int,
             c_hi = min(col1 - left, spans[first_row + kr, 1])
             if c_lo >= c_hi:
                 continue
-            out = grid[top + kr, left + c_lo:left + c_hi]
+            # 1-D slices of the flat grid: a third cheaper per row than 2-D row slices
+            # (measured), and a row of a kernel is short (~60 cells).
+            at = (top + kr) * stride + left + c_lo
+            out = flat[at:at + c_hi - c_lo]
             src = data[base + kr * w + c_lo:base + kr * w + c_hi]
-            for i in range(out.shape[0]):
+            for i in range(c_hi - c_lo):
                 out[i] = max(out[i], src[i])

@@ -44,7 +44,7 @@ from cogarch.errors import ConfigError
 _TURN_TOLERANCE = 0.5       # m: a stop or reversal this near a beat's end is a turn there
 _BEAT_WIDTH = 0.8           # m: a track this near a beat's line (and along it) is on it
 _BEAT_REACH = 3.0           # m beyond a beat's ends that still counts as on it
-_MIN_BEAT = 1.0             # m walked along a line before it counts as a beat
+_MIN_BEAT = 0.6             # m walked along a line before it counts as a beat (noise: ~0.3)
 _END_SLACK = 0.3            # m a lane reaches beyond the ends seen (the tracker lags at a turn)
 _WAIT_SLACK = 0.5           # s: a watched wait at a turn counts this much shorter
 _SLOW_FACTOR = 0.95         # going on is also checked at this fraction of the top speed
