@@ -445,15 +445,16 @@ class NavigationSkill(Component):
     def _plan(self, pose: Pose, now: float) -> bool:
         assert self.global_costmap is not None and self.goal is not None
         aim = self._aim(pose)
-        result = None
+        result = self.global_planner.plan(self.global_costmap.master, (pose[0], pose[1]), aim)
         round_lanes = self._lanes_grid(pose, aim)
-        if round_lanes is not None:  # go round the walkers' lanes when a way round exists
-            result = self.global_planner.plan(round_lanes, (pose[0], pose[1]), aim)
-            if not result.ok:
-                result = None
-        if result is None:
-            result = self.global_planner.plan(self.global_costmap.master, (pose[0], pose[1]),
-                                              aim)
+        if round_lanes is not None and result.ok:
+            # Go round the walkers' lanes when a way round exists and costs no more time than
+            # the yield could spend standing for the walker and then crossing.
+            detour = self.global_planner.plan(round_lanes, (pose[0], pose[1]), aim)
+            budget = self.local_planner.max_vel_x * (self.walker_yield.max_wait
+                                                     + self.walker_yield.beat_horizon)
+            if detour.ok and _length(detour.path) <= _length(result.path) + budget:
+                result = detour
         self._last_plan_time = now
         self._need_plan = False
         self.last_plan = result

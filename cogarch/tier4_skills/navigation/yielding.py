@@ -28,8 +28,18 @@ to conflict:
   on, the planners taking the cheapest way, so it never waits forever for someone who walks
   to and fro.
 
+Walkers who go to and fro (a patrol, a beat across a corridor) are learned as *beats*
+(:class:`Beat`), by place, from every track on them (the people tracker loses a walker out of
+the camera's view and starts a new track when they come back): the line, its ends, the turns
+and waits seen there. The way is then checked over ``beat_horizon`` seconds against every
+place the beat's walker may be (:meth:`Beat.predict`), seen or not; the robot goes on while a
+second more still leaves a safe place to stand, stands (turned to watch the walker) when
+not, and goes once the whole crossing is clear. A beat that crossed the way becomes a lane
+(:meth:`WalkerYield.lanes`) the navigation skill plans round when a way round exists.
+
 The zones themselves (the mood-covariance Gaussians of :mod:`social_layer`) are unchanged;
-this is only *when* the robot moves. See docs/social_layer.md, "Walking people".
+this is only *when* and *which way* the robot moves. See docs/social_layer.md, "Walking
+people".
 """
 
 from __future__ import annotations
