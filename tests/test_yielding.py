@@ -195,7 +195,7 @@ def test_the_robot_stands_for_a_walker_it_cannot_see_on_a_known_beat() -> None:
     assert conflict is not None and conflict.person == decider.beats[0].id
     assert conflict.look_at is not None and conflict.look_at[1] < 4.5  # where they are now
     (x0, y0, x1, y1, reach), = decider.lanes()  # and it is a lane to go round
-    assert (x0, x1) == pytest.approx((3.0, 3.0), abs=0.1) and reach == pytest.approx(1.7)
+    assert (x0, x1) == pytest.approx((3.0, 3.0), abs=0.1) and reach == pytest.approx(1.85)
     assert sorted((y0, y1)) == pytest.approx([0.7, 5.3], abs=0.15)
 
 

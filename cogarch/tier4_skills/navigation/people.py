@@ -28,6 +28,8 @@ class Person:
         mood_observed: False when the people tracker says no face reading of this person
             ever counted (``mood`` is then the paper's default, not a reading); True when it
             did or nobody says (a mood given by a scenario or another node).
+        last_seen: when the people tracker last saw them (s, its clock), None when nobody
+            says; a remembered person out of view has an old one.
     """
 
     id: str
@@ -39,6 +41,7 @@ class Person:
     mood: str = DEFAULT_MOOD
     mood_probabilities: tuple[tuple[str, float], ...] | None = None
     mood_observed: bool = True
+    last_seen: float | None = None
 
     @property
     def speed(self) -> float:
@@ -71,8 +74,16 @@ def people_from_graph(graph: Any, frame: str = "map") -> list[Person]:
             vx = vy = 0.0
         people.append(Person(node_id, x, y, yaw, vx, vy, normalise_mood(attrs.get("mood")),
                              _belief(attrs.get("mood_probabilities")),
-                             attrs.get("mood_observed") is not False))
+                             attrs.get("mood_observed") is not False,
+                             _stamp(attrs.get("last_seen"))))
     return people
+
+
+def _stamp(value: Any) -> float | None:
+    """A ``last_seen`` time, or None when there is none (or it is not a number)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        return None
+    return float(value)
 
 
 def _belief(value: Any) -> tuple[tuple[str, float], ...] | None:

@@ -688,7 +688,7 @@ class NavigationSkill(Component):
         if self.social_mode != "mood" or not self.walker_yield.enabled:
             return False
         skip = self.approach.person if self.approach is not None else None
-        people = [Walker(p.id, p.x, p.y, p.vx, p.vy, self._yield_radius(p))
+        people = [Walker(p.id, p.x, p.y, p.vx, p.vy, self._yield_radius(p), p.last_seen)
                   for p in self._people if p.id != skip]
         walkers = [w for w in people if math.hypot(w.vx, w.vy) >= self.walker_yield.min_speed]
         if not people and not self.walker_yield.beats and self.walker_yield.yielding_to is None:

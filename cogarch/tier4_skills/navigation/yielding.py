@@ -55,6 +55,8 @@ _TURN_TOLERANCE = 0.5       # m: a stop or reversal this near a beat's end is a 
 _BEAT_WIDTH = 0.8           # m: a track this near a beat's line (and along it) is on it
 _BEAT_REACH = 3.0           # m beyond a beat's ends that still counts as on it
 _MIN_BEAT = 0.6             # m walked along a line before it counts as a beat (noise: ~0.3)
+_FRESH = 0.5                # s: a track seen longer ago than this teaches a beat nothing
+_LANE_CLEARANCE = 0.15      # m more round a lane: the controller cuts the planned corner
 _END_SLACK = 0.3            # m a lane reaches beyond the ends seen (the tracker lags at a turn)
 _WAIT_SLACK = 0.5           # s: a watched wait at a turn counts this much shorter
 _SLOW_FACTOR = 0.95         # going on is also checked at this fraction of the top speed
@@ -100,6 +102,7 @@ class Walker:
     vx: float
     vy: float
     radius: float
+    seen: float | None = None  # when last seen (s), None: now
 
 
 @dataclass(frozen=True)
@@ -300,6 +303,8 @@ class WalkerYield:
         # The fastest first: a walker also remembered where they were last seen (a stale,
         # standing track) must not overwrite where they are now.
         for person in sorted(people, key=lambda p: -math.hypot(p.vx, p.vy)):
+            if person.seen is not None and now - person.seen > _FRESH:
+                continue  # remembered, not seen: where they were, not where they are
             speed = math.hypot(person.vx, person.vy)
             beat = self._beat_of(person, speed)
             if beat is not None and beat.id in taken:
@@ -516,14 +521,16 @@ class WalkerYield:
 
     def lanes(self) -> list[tuple[float, float, float, float, float]]:
         """The beats that crossed the robot's way, as lanes to plan round: (x0, y0, x1, y1,
-        reach) -- the walked segment and the walker's zone radius + ``margin``."""
+        reach) -- the walked segment (0.3 m longer at each end) and the walker's zone radius
+        + ``margin`` + 0.15 m (the controller cuts the planned corner round the lane's end:
+        measured 1.55 m from a 1.6 m walker with the radius + margin alone)."""
         out = []
         for beat in self.beats:
             if beat.crossing and self.enabled and beat.hi - beat.lo >= _MIN_BEAT:
                 (x0, y0), (x1, y1) = beat.point(np.array([beat.lo - _END_SLACK,
                                                           beat.hi + _END_SLACK]))
                 out.append((float(x0), float(y0), float(x1), float(y1),
-                            beat.radius + self.margin))
+                            beat.radius + self.margin + _LANE_CLEARANCE))
         return out
 
     @staticmethod
