@@ -43,19 +43,25 @@ def _median_ms(samples: list[float]) -> float:
     return statistics.median(samples) * 1000.0
 
 
-def _layer_update(layer, people_per_round: list[list[Person]]) -> float:
+def _layer_update(layer, people_per_round: list[list[Person]]) -> tuple[float, float]:
+    """(CPU-time median, wall-time median) in ms of one update per round of people.
+
+    CPU time is what a 0.1 ms figure can be judged by on a shared machine: with the load
+    average at 10+ on two cores the wall-time median of the same code doubles or triples.
+    """
     costmap = LayeredCostmap(Costmap2D(200, 200, 0.05, -5.0, -5.0))
     costmap.add_layer(layer)
-    samples = []
+    cpu, wall = [], []
     for people in people_per_round:
         window = costmap.master.full_window()
-        started = time.perf_counter()
+        started, started_cpu = time.perf_counter(), time.process_time()
         layer.set_people(people)
         bounds = Bounds()
         layer.update_bounds(0.0, 0.0, 0.0, bounds)
         layer.update_costs(costmap.master, window)
-        samples.append(time.perf_counter() - started)
-    return _median_ms(samples)
+        cpu.append(time.process_time() - started_cpu)
+        wall.append(time.perf_counter() - started)
+    return _median_ms(cpu), _median_ms(wall)
 
 
 class _StampEachPerson(SocialLayer):
@@ -115,17 +121,18 @@ def _social_layer_rows(quick: bool) -> list[dict]:
         people_per_round.append([Person(f"p{i}", float(x), float(y), vx=0.5, vy=0.2,
                                         mood=MOODS[i % 3]) for i, (x, y) in enumerate(xy)])
     _layer_update(SocialLayer(), people_per_round[:3])  # load the compiled code once
-    social = _layer_update(SocialLayer(), people_per_round)
-    each = _layer_update(_StampEachPerson(), people_per_round)
-    proxemic = _layer_update(ProxemicLayer(), people_per_round)
+    social, social_wall = _layer_update(SocialLayer(), people_per_round)
+    each, each_wall = _layer_update(_StampEachPerson(), people_per_round)
+    proxemic, _ = _layer_update(ProxemicLayer(), people_per_round)
     same = _written_grids_identical(people_per_round[:10])
     return [{"benchmark": "social layer update, 20 people, 200x200 local costmap",
-             "measured": social, "unit": "ms (median)", "target": "<= 0.1 ms",
+             "measured": social, "unit": "ms CPU (median)", "target": "<= 0.1 ms",
              "passed": social <= 0.1 and same,
              "reference": f"same kernels stamped person by person with np.maximum (the "
-                          f"previous implementation) {each:.3g} ms ({each / social:.1f}x, "
-                          f"{'identical grids' if same else 'DIFFERENT GRIDS'}); "
-                          f"Lu & Smart proxemic layer, same people: {proxemic:.3g} ms"}]
+                          f"previous implementation) {each:.3g} ms CPU ({each / social:.1f}x, "
+                          f"{'identical grids' if same else 'DIFFERENT GRIDS'}); wall-time "
+                          f"medians {social_wall:.3g} / {each_wall:.3g} ms; Lu & Smart "
+                          f"proxemic layer, same people: {proxemic:.3g} ms CPU"}]
 
 
 def _office_floor() -> Costmap2D:
