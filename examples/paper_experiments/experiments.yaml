@@ -71,12 +71,14 @@ experiments:
       The crossing walker (0.5 m/s) is faster than the robot (0.3 m/s). The mood-adaptive
       layer stretches a walker's Gaussian ahead of them (variance x (1 + 5 v), as Lu & Smart
       do) on top of the mood's covariance, so the planners keep out of where a walker is
-      going, and the robot stands at the side (at most 15 s per person) while a walker's zone
-      is about to cross its path (docs/social_layer.md, "Walking people"). The Psi left is the
-      crossing walker's: the camera's 58 degree view sees them only once they are crossing,
-      and never their face (the robot gives them the paper's neutral 0.9 m zone, Psi counts
-      their true 1.6 m one); and, seen perfectly, the walker's beat leaves the route clear of
-      their zone for less time than the robot needs to cross it, and they turn back.
+      going. The robot also learns the crossing walker's beat from the tracks (where they walk
+      to and fro, where they turn, how long they stand there), checks its way against where
+      they may be over the next 20 s (seen or not: the camera sees them only once they are
+      crossing), stands turned to watch them while going on would meet them, and plans round
+      the far end of a beat that crossed its way (docs/social_layer.md, "Walking people"). It
+      yields to a walker whose face it never read as to the largest zone (1.6 m), while the
+      costmaps keep the paper's neutral zone for them. The detour is what the longer d_t and
+      tau of the mood-adaptive robot pay for.
   group:
     title: "Beyond the paper: a conversation group"
     scenario: group.yaml
