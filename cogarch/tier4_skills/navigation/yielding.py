@@ -55,6 +55,7 @@ _TURN_TOLERANCE = 0.5       # m: a stop or reversal this near a beat's end is a 
 _BEAT_WIDTH = 0.8           # m: a track this near a beat's line (and along it) is on it
 _BEAT_REACH = 3.0           # m beyond a beat's ends that still counts as on it
 _MIN_BEAT = 0.6             # m walked along a line before it counts as a beat (noise: ~0.3)
+_CONFIRM = 10               # sightings in a row walking one way before a line is a beat
 _FRESH = 0.5                # s: a track seen longer ago than this teaches a beat nothing
 _LANE_CLEARANCE = 0.15      # m more round a lane: the controller cuts the planned corner
 _END_SLACK = 0.3            # m a lane reaches beyond the ends seen (the tracker lags at a turn)
@@ -145,6 +146,8 @@ class Beat:
     stopped_at: float | None = None  # when they stopped at an end (standing there now)
     waits: list[float] = field(default_factory=list)  # how long they stood at ends (s)
     crossing: bool = False   # it crossed the robot's way: a lane to go round
+    run: int = 0             # sightings in a row walking one way along it
+    confirmed: bool = False  # seen walking one way for _CONFIRM sightings in a row
 
     def along(self, x: float, y: float) -> tuple[float, float]:
         """(position along the line, distance from it) of a point."""
@@ -334,6 +337,11 @@ class WalkerYield:
                 beat.lo_turn = True
             if abs(along_v) >= self.min_speed:
                 beat.speed = 0.9 * beat.speed + 0.1 * abs(along_v)
+            # Someone walking, not tracker noise (or a track hopping between people standing
+            # together): one way along the line for a second of sightings in a row.
+            beat.run = beat.run + 1 if direction != 0 and direction == beat.direction \
+                and abs(along_v) >= self.min_speed else 0
+            beat.confirmed = beat.confirmed or beat.run >= _CONFIRM
             near_end = min(s - beat.lo, beat.hi - s) < _TURN_TOLERANCE
             if direction == 0 and beat.direction != 0 and near_end:
                 beat.stopped_at = now
@@ -374,6 +382,7 @@ class WalkerYield:
                 older.lo_turn, older.hi_turn = older.lo_turn or beat.lo_turn, \
                     older.hi_turn or beat.hi_turn
                 older.waits += beat.waits
+                older.confirmed = older.confirmed or beat.confirmed
                 break
             else:
                 kept.append(beat)
@@ -481,7 +490,7 @@ class WalkerYield:
             self.observe(walkers if people is None else people, now)
             delay = self._turn_delay(pose, path, turn_rate)
             for beat in self.beats:
-                if beat.hi - beat.lo < _MIN_BEAT:
+                if beat.hi - beat.lo < _MIN_BEAT or not beat.confirmed:
                     continue  # not walked far yet (or tracker noise round a standing person)
                 record = self.records.get(beat.id)
                 if record is not None and record.seconds >= self.max_wait:
@@ -526,7 +535,8 @@ class WalkerYield:
         measured 1.55 m from a 1.6 m walker with the radius + margin alone)."""
         out = []
         for beat in self.beats:
-            if beat.crossing and self.enabled and beat.hi - beat.lo >= _MIN_BEAT:
+            if beat.crossing and self.enabled and beat.confirmed \
+                    and beat.hi - beat.lo >= _MIN_BEAT:
                 (x0, y0), (x1, y1) = beat.point(np.array([beat.lo - _END_SLACK,
                                                           beat.hi + _END_SLACK]))
                 out.append((float(x0), float(y0), float(x1), float(y1),
