@@ -13,12 +13,21 @@ from cogarch.tier4_skills.people.fusion import PersonDetection, face_search_regi
 from cogarch.tier4_skills.people.mood_belief import FACE_SCORE_KEY, FACE_SIZE_KEY
 from cogarch.tier4_skills.people.mood_detector import MoodDetector
 from cogarch.observations import PersonObservation
-from cogarch.tier4_skills.people.person_detector import PersonDetector, make_person_detector
+from cogarch.tier4_skills.people.person_detector import (Box, PersonDetector,
+                                                         make_person_detector)
 from cogarch.tier4_skills.people.projection import (CameraIntrinsics, optical_to_body,
                                                     torso_point)
 
 #: Where faces are searched: in each person's head region (fast), or in the whole frame too.
 FACE_SEARCH_MODES = ("people", "frame")
+#: A face found in the last frame is looked for again round where it was, at sizes from
+#: 1 / FACE_TRACK_SCALE to FACE_TRACK_SCALE times its width, in a window FACE_TRACK_MARGIN
+#: face widths wider on each side: at 10 fps a walking person's face moves a few pixels and
+#: barely changes size, and this costs a small share of a search of the whole head region.
+FACE_TRACK_SCALE = 1.25
+FACE_TRACK_MARGIN = 0.5
+#: A person box matches the last frame's person when the boxes overlap at least this much.
+FACE_TRACK_IOU = 0.3
 
 
 class CameraPeoplePipeline:
@@ -41,6 +50,12 @@ class CameraPeoplePipeline:
         min_face_fraction: smallest face width, as a share of the person box width.
         max_face_fraction: largest face width, as a share of the person box width.
         camera_frame: the graph frame of the camera body (x forward); observations are in it.
+        face_recheck: for a video stream, frames between whole searches of a person's head
+            region (None: every frame, as for unrelated still images). In between, a face
+            seen in the last frame is looked for only round where it was (see
+            :data:`FACE_TRACK_SCALE`; lost, the whole region is searched at once), and a
+            person whose face was not seen (turned away) is not searched. 3 at 10 fps: a
+            person turning round is read within 0.3 s, and the face search costs a fraction.
 
     Raises:
         ModelsMissingError: a default detector's weights are not fetched yet.
@@ -52,9 +67,13 @@ class CameraPeoplePipeline:
                  mood_detector: MoodDetector | None = None, *,
                  models_dir: str | os.PathLike[str] | None = None, face_search: str = "people",
                  head_fraction: float = 0.5, min_face_fraction: float = 0.2,
-                 max_face_fraction: float = 0.8, camera_frame: str = "camera_link") -> None:
+                 max_face_fraction: float = 0.8, camera_frame: str = "camera_link",
+                 face_recheck: int | None = None) -> None:
         if face_search not in FACE_SEARCH_MODES:
             raise ValueError(f"face_search must be one of {FACE_SEARCH_MODES}, got '{face_search}'")
+        if face_recheck is not None and (int(face_recheck) != face_recheck or face_recheck < 1):
+            raise ValueError(f"face_recheck must be None or a whole number >= 1, "
+                             f"got {face_recheck}")
         self.person_detector = person_detector or make_person_detector(
             "ssdlite", models_dir=models_dir)
         self.face_detector = face_detector or HaarFaceDetector()
@@ -64,6 +83,9 @@ class CameraPeoplePipeline:
         self.min_face_fraction = min_face_fraction
         self.max_face_fraction = max_face_fraction
         self.camera_frame = camera_frame
+        self.face_recheck = face_recheck
+        # The last frame's people: (person box, face box or None, frames since a whole search).
+        self._last: list[tuple[Box, Box | None, int]] = []
 
     def detect(self, image: np.ndarray, depth: np.ndarray | None = None,
                intrinsics: CameraIntrinsics | None = None) -> list[PersonDetection]:
@@ -87,19 +109,32 @@ class CameraPeoplePipeline:
                                  f"registered to the {image.shape[1]} x {image.shape[0]} image")
         people = self.person_detector.detect(image)
         gray = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
-        faces: list[tuple[float, float, float, float]] = []
+        faces: list[Box] = []
         scores: list[float | None] = []
-        searches = [(face_search_region(p.box, self.head_fraction,
-                                        self.max_face_fraction * p.width),
-                     self.min_face_fraction * p.width, self.max_face_fraction * p.width)
-                    for p in people]
-        if self.face_search == "frame":
-            searches.append((None, None, None))
-        for region, smallest, largest in searches:
-            for face, score in self._faces(gray, region, smallest, largest):
+
+        def add(found: list[tuple[Box, float | None]]) -> list[tuple[Box, float | None]]:
+            for face, score in found:
                 if not any(_same_face(face, f) for f in faces):
                     faces.append(face)
                     scores.append(score)
+            return found
+
+        previous = self._previous(people)
+        memory: list[tuple[Box, Box | None, int]] = []
+        for person, (last_face, age) in zip(people, previous):
+            found: list[tuple[Box, float | None]] = []
+            if last_face is not None:  # seen last frame: look round where it was
+                found = add(self._faces(gray, *_track_search(last_face)))
+            if not found and (last_face is not None or age >= (self.face_recheck or 1)):
+                found = add(self._faces(gray, face_search_region(
+                    person.box, self.head_fraction, self.max_face_fraction * person.width),
+                    self.min_face_fraction * person.width,
+                    self.max_face_fraction * person.width))
+                age = 0
+            memory.append((person.box, found[0][0] if found else None, age + 1))
+        self._last = memory if self.face_recheck is not None else []
+        if self.face_search == "frame":
+            add(self._faces(gray, None, None, None))
         moods = self.mood_detector.read(gray, faces)
         fused = fuse(people, faces, moods, head_fraction=self.head_fraction,
                      faces_make_people=self.face_search == "frame",
@@ -110,6 +145,22 @@ class CameraPeoplePipeline:
         for person in fused:
             point = torso_point(depth, person.box, intrinsics)  # type: ignore[arg-type]
             out.append(replace(person, position=None if point is None else optical_to_body(point)))
+        return out
+
+    def _previous(self, people: list[Any]) -> list[tuple[Box | None, int]]:
+        """For each person, the face seen in the last frame (None) and the frames since their
+        head region was searched whole (a large number: search it now); best overlaps first."""
+        out: list[tuple[Box | None, int]] = [(None, 1 << 30)] * len(people)
+        pairs = sorted(((_iou(p.box, box), i, j) for i, p in enumerate(people)
+                        for j, (box, _, _) in enumerate(self._last)), reverse=True)
+        taken: set[int] = set()
+        for overlap, i, j in pairs:
+            if overlap < FACE_TRACK_IOU:
+                break
+            if out[i][1] == 1 << 30 and j not in taken:
+                _, face, age = self._last[j]
+                out[i] = (face, age)
+                taken.add(j)
         return out
 
     def _faces(self, gray: np.ndarray, region: Any, smallest: float | None,
@@ -154,10 +205,22 @@ def _face_quality(detection: PersonDetection) -> dict[str, float]:
     return quality
 
 
-def _same_face(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
-    # Head regions of overlapping people overlap, so one face can be found twice.
+def _track_search(face: Box) -> tuple[Box, float, float]:
+    # Where, and at which sizes, to look for a face seen in the last frame.
+    size = max(face[2] - face[0], face[3] - face[1])
+    grow = FACE_TRACK_MARGIN * size
+    return ((face[0] - grow, face[1] - grow, face[2] + grow, face[3] + grow),
+            size / FACE_TRACK_SCALE, size * FACE_TRACK_SCALE)
+
+
+def _iou(a: tuple[float, ...], b: tuple[float, ...]) -> float:
     ix = max(0.0, min(a[2], b[2]) - max(a[0], b[0]))
     iy = max(0.0, min(a[3], b[3]) - max(a[1], b[1]))
     inter = ix * iy
     union = (a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter
-    return union > 0 and inter / union > 0.5
+    return inter / union if union > 0 else 0.0
+
+
+def _same_face(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
+    # Head regions of overlapping people overlap, so one face can be found twice.
+    return _iou(a, b) > 0.5

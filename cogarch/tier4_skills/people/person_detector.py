@@ -78,6 +78,9 @@ SSDLITE_SCORE_FLOOR = 0.3
 #: frame within the 10 fps budget (docs/people.md, Speed) while a sweep of the nine far tiles
 #: takes 18 frames (1.8 s at 10 fps), within the tracker's 2 s before it forgets someone.
 VIDEO_FAR_INTERVAL = 2
+#: Share of a re-read tile's side that the box re-read fills: on the benchmark's scenes the
+#: network found 93-100 % of people in a tile 1.2 times their height (see the class notes).
+REREAD_FILL = 0.8
 
 
 class SSDLitePersonDetector:
@@ -132,7 +135,7 @@ class SSDLitePersonDetector:
                  score_threshold: float = 0.5, input_size: int = 300, *,
                  far_search: str = "all", far_centre: float = 0.55,
                  far_scales: tuple[float, ...] = (1.0, 2 / 3), far_interval: int = 1,
-                 iou_threshold: float = 0.5) -> None:
+                 iou_threshold: float = 0.5, max_rereads: int = 3) -> None:
         import cv2
 
         from cogarch.tier4_skills.people.models import person_model_files
@@ -156,6 +159,7 @@ class SSDLitePersonDetector:
         self.far_scales = far_scales
         self.far_interval = int(far_interval)
         self.iou_threshold = iou_threshold
+        self.max_rereads = max_rereads
         self._next_far = 0
         self._calls = 0
 
@@ -175,11 +179,48 @@ class SSDLitePersonDetector:
                 else:
                     tiles = []
             near = [d.box for d in found]
+            cut: list[Detection] = []
             for tile in tiles:
-                found += [d for d in self._run(image, tile)
-                          if not _cut_by_tile(d.box, tile, width, height)
-                          and not any(_inside_share(d.box, b) > 0.7 for b in near)]
+                for d in self._run(image, tile):
+                    if _cut_by_tile(d.box, tile, width, height):
+                        cut.append(d)
+                    elif not any(_inside_share(d.box, b) > 0.7 for b in near):
+                        found.append(d)
+            found += [d for d in self._reread(image, cut, found)
+                      if not any(_inside_share(d.box, b) > 0.7 for b in near)]
         return _suppress(found, self.iou_threshold)
+
+    def _reread(self, image: np.ndarray, cut: list[Detection],
+                found: list[Detection]) -> list[Detection]:
+        """Boxes a far tile's edge cut, read again in a tile centred on them that they fill.
+
+        A far person whose box touches a tile's inner edge may run on outside it (a piece of
+        a near person) or may only just fit (a 180-px person in a 200-px tile, feet on its
+        bottom edge: most of the far pass's misses at 150-180 px). One run on a square tile
+        ``1 / REREAD_FILL`` times the box's larger side, centred on it, tells them apart:
+        a whole person is found whole in it, a piece is cut again and dropped.
+        """
+        height, width = image.shape[:2]
+        smallest = self.input_size * min(self.far_scales)
+        out: list[Detection] = []
+        read: list[Box] = []
+        for d in sorted(cut, key=lambda d: -d.score):
+            if len(read) >= self.max_rereads:
+                break
+            if any(_iou(d.box, k.box) > 0.5 for k in found + out) or any(
+                    _inside_share(d.box, t) >= 1.0 and not _cut_by_tile(d.box, t, width, height)
+                    for t in read):
+                continue  # already seen whole, or already read where it would be whole
+            side = min(max(max(d.width, d.height) / REREAD_FILL, smallest),
+                       float(min(width, height)))
+            cx, cy = (d.box[0] + d.box[2]) / 2, (d.box[1] + d.box[3]) / 2
+            x1 = min(max(0.0, cx - side / 2), width - side)
+            y1 = min(max(0.0, cy - side / 2), height - side)
+            tile = (x1, y1, x1 + side, y1 + side)
+            read.append(tile)
+            out += [r for r in self._run(image, tile)
+                    if not _cut_by_tile(r.box, tile, width, height)]
+        return out
 
     def far_tiles(self, width: int, height: int) -> list[Box]:
         """The far pass's tiles (x1, y1, x2, y2) for an image of this size, row by row."""

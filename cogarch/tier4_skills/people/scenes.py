@@ -34,6 +34,8 @@ PEOPLE_FREE = ("brick", "chelsea", "clock", "coffee", "coins", "colorwheel", "gr
 #: Backgrounds a robot could see people in front of: outdoors, a garage, a wall, the ground
 #: (not a microscope slide, a page of text, or a close-up of a cup a person would be smaller than).
 BACKGROUNDS = ("rocket", "stereo_motorcycle", "brick", "grass", "gravel")
+#: Backgrounds kept out of the benchmark's scenes (people-free photos nothing was tuned on).
+HELD_OUT_BACKGROUNDS = ("coffee", "chelsea", "clock", "page", "moon")
 
 
 def sample_photo(name: str) -> np.ndarray:
@@ -143,19 +145,26 @@ FEET_BELOW_HORIZON = 1.1 / 1.7
 
 
 def scenes(heights: tuple[int, ...], per_height: int, seed: int = 0,
-           size: tuple[int, int] = (640, 480), jitter: float = 0.08) -> Iterator[Scene]:
+           size: tuple[int, int] = (640, 480), jitter: float = 0.08,
+           people: tuple[str, ...] | None = None,
+           backgrounds: tuple[str, ...] = BACKGROUNDS) -> Iterator[Scene]:
     """``per_height`` frames per person height: random person, background and place (seeded).
+
+    ``people`` (default: those of :data:`PEOPLE`) and ``backgrounds`` choose what is drawn
+    from; :data:`HELD_OUT_BACKGROUNDS` (with another seed) checks a setting on scenes it was
+    not tuned on.
 
     The box's bottom is at the row a level head camera would see the feet of a standing
     person that tall at (see :data:`FEET_BELOW_HORIZON`), moved by up to ``jitter`` of the
     frame height (camera pitch, uneven floor); a near person is cut off by the frame's bottom.
     """
     rng = np.random.default_rng(seed)
+    names = sorted(PEOPLE) if people is None else list(people)
     width, frame_height = size
     for height in heights:
         for _ in range(per_height):
-            name = sorted(PEOPLE)[int(rng.integers(len(PEOPLE)))]
-            back = BACKGROUNDS[int(rng.integers(len(BACKGROUNDS)))]
+            name = names[int(rng.integers(len(names)))]
+            back = backgrounds[int(rng.integers(len(backgrounds)))]
             person = cutout(name)
             person_width = round(person.rgb.shape[1] * height / person.rgb.shape[0])
             shift = float(rng.uniform(-jitter, jitter)) * frame_height
