@@ -55,23 +55,44 @@ def _median_seconds(fn, repeats: int) -> tuple[float, float]:  # type: ignore[no
     return statistics.median(cpu), statistics.median(wall)
 
 
-def _mean_over_sweeps(cache: Path, frame: np.ndarray, interval: int,
-                      sweeps: int) -> tuple[float, float]:
-    """Mean CPU and wall seconds per frame of the cycling pipeline over whole far sweeps."""
+def _mean_over_sweeps(cache: Path, frame: np.ndarray, interval: int, sweeps: int,
+                      face_recheck: int | None = None) -> tuple[float, float, dict[str, float]]:
+    """Mean CPU and wall seconds per frame of the cycling pipeline over whole far sweeps, and
+    the mean CPU seconds per frame of each stage (person detector, face search, moods)."""
     from cogarch.tier4_skills.people.camera_pipeline import CameraPeoplePipeline
     from cogarch.tier4_skills.people.person_detector import make_person_detector
 
     detector = make_person_detector("ssdlite", models_dir=cache, far_search="cycle",
                                     far_interval=interval)
-    pipeline = CameraPeoplePipeline(detector, models_dir=cache)
+    pipeline = CameraPeoplePipeline(detector, models_dir=cache, face_recheck=face_recheck)
+    stages = {"person detector": 0.0, "face search": 0.0, "moods": 0.0}
+    # Each stage's CPU time, read round the pipeline's own calls (instance attributes, so
+    # nothing outside this pipeline is touched).
+    for stage, owner, name in (("person detector", detector, "detect"),
+                               ("face search", pipeline, "_faces"),
+                               ("moods", pipeline.mood_detector, "read")):
+        def timed(*args, _fn=getattr(owner, name), _stage=stage, **kwargs):  # type: ignore[no-untyped-def]
+            started_cpu = time.process_time()
+            try:
+                return _fn(*args, **kwargs)
+            finally:
+                stages[_stage] += time.process_time() - started_cpu
+        setattr(owner, name, timed)
     calls = len(detector.far_tiles(frame.shape[1], frame.shape[0])) * interval
     for _ in range(calls):  # warm-up: one whole sweep
         pipeline.detect(frame)
+    stages.update({k: 0.0 for k in stages})
     started_cpu, started = time.process_time(), time.perf_counter()
     for _ in range(calls * sweeps):
         pipeline.detect(frame)
     n = calls * sweeps
-    return (time.process_time() - started_cpu) / n, (time.perf_counter() - started) / n
+    return ((time.process_time() - started_cpu) / n, (time.perf_counter() - started) / n,
+            {k: v / n for k, v in stages.items()})
+
+
+def _stages_text(total: float, stages: dict[str, float]) -> str:
+    rest = total - sum(stages.values())
+    return ", ".join(f"{k} {v * 1e3:.1f}" for k, v in {**stages, "rest": rest}.items())
 
 
 def run(quick: bool = False) -> list[dict]:
@@ -123,19 +144,32 @@ def run(quick: bool = False) -> list[dict]:
     from cogarch.tier4_skills.people.person_detector import VIDEO_FAR_INTERVAL
 
     sweeps = 1 if quick else 3
-    cycle_s, cycle_wall = _mean_over_sweeps(cache, frame, VIDEO_FAR_INTERVAL, sweeps)
-    every_s, _ = _mean_over_sweeps(cache, frame, 1, sweeps)
+    track_s, track_wall, track_stages = _mean_over_sweeps(cache, frame, VIDEO_FAR_INTERVAL,
+                                                          sweeps, face_recheck=3)
+    cycle_s, cycle_wall, cycle_stages = _mean_over_sweeps(cache, frame, VIDEO_FAR_INTERVAL,
+                                                          sweeps)
+    every_s, _, _ = _mean_over_sweeps(cache, frame, 1, sweeps)
     plain = CameraPeoplePipeline(make_person_detector("ssdlite", models_dir=cache,
                                                       far_search="off"), models_dir=cache)
     plain_s, _ = _median_seconds(lambda: plain.detect(frame), repeats)
     rows.append({"benchmark": f"whole pipeline, 640x480, one far tile every "
-                              f"{VIDEO_FAR_INTERVAL} frames (video stream, far_search='cycle', "
+                              f"{VIDEO_FAR_INTERVAL} frames, faces followed from frame to "
+                              "frame (video stream: far_search='cycle', face_recheck=3; "
                               "1 thread, CPU time, mean over whole sweeps)",
-                 "measured": round(1 / cycle_s, 1), "unit": "fps", "target": ">= 10 fps",
-                 "passed": 1 / cycle_s >= 10,
-                 "reference": f"wall clock {1 / cycle_wall:.1f} fps; without the far pass (the "
-                              f"detector before) {1 / plain_s:.1f} fps; a far tile every "
-                              f"frame {1 / every_s:.1f} fps"})
+                 "measured": round(1 / track_s, 1), "unit": "fps", "target": ">= 10 fps",
+                 "passed": 1 / track_s >= 10,
+                 "reference": f"load average {os.getloadavg()[0]:.1f}; wall clock "
+                              f"{1 / track_wall:.1f} fps; CPU ms per frame: "
+                              f"{_stages_text(track_s, track_stages)}; person detector alone "
+                              f"at its 300x300 input {person_s * 1e3:.1f} ms"})
+    rows.append({"benchmark": f"the same, each head region searched whole on every frame "
+                              f"(face_recheck=None, as before)",
+                 "measured": round(1 / cycle_s, 1), "unit": "fps", "target": "(reported)",
+                 "passed": True,
+                 "reference": f"wall clock {1 / cycle_wall:.1f} fps; CPU ms per frame: "
+                              f"{_stages_text(cycle_s, cycle_stages)}; without the far pass "
+                              f"{1 / plain_s:.1f} fps; a far tile every frame "
+                              f"{1 / every_s:.1f} fps"})
 
     gray = cv2.cvtColor(frame, cv2.COLOR_RGB2GRAY)
     boxes = [p.face for p in found if p.face is not None]

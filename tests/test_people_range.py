@@ -153,3 +153,25 @@ def test_score_threshold_under_the_graph_floor_is_refused(vision_models):  # noq
 
     with pytest.raises(ValueError, match=r"\[0.3, 1\]"):
         SSDLitePersonDetector(vision_models, score_threshold=0.1)
+
+
+def test_a_far_person_touching_a_tile_edge_is_read_again_and_found(vision_models):  # noqa: F811
+    from cogarch.tier4_skills.people.person_detector import SSDLitePersonDetector
+    from cogarch.tier4_skills.people.scenes import background, cutout, iou, paste
+
+    # 180 px (5 m) with the feet a pixel above the bottom of the 200-pixel far tiles (rows
+    # 164-364): the far pass found them there but dropped the box as cut by the tile's edge.
+    frame = background("rocket").copy()
+    box = paste(frame, cutout("camera"), 180, 231, 363)
+    before = SSDLitePersonDetector(vision_models, max_rereads=0)
+    now = SSDLitePersonDetector(vision_models)
+    assert max((iou(box, d.box) for d in before.detect(frame)), default=0) < 0.5
+    assert max(iou(box, d.box) for d in now.detect(frame)) >= 0.5
+
+
+@pytest.mark.parametrize("value", [-1, 1.5])
+def test_bad_max_rereads_is_refused(vision_models, value):  # noqa: F811
+    from cogarch.tier4_skills.people.person_detector import SSDLitePersonDetector
+
+    with pytest.raises(ValueError, match="max_rereads"):
+        SSDLitePersonDetector(vision_models, max_rereads=value)

@@ -26,6 +26,9 @@ FACE_SEARCH_MODES = ("people", "frame")
 #: barely changes size, and this costs a small share of a search of the whole head region.
 FACE_TRACK_SCALE = 1.25
 FACE_TRACK_MARGIN = 0.5
+#: ``face_recheck`` for a video stream (``cogarch perceive VIDEO``): a person whose face is
+#: not seen is searched whole every third frame (within 0.3 s at 10 fps).
+VIDEO_FACE_RECHECK = 3
 #: A person box matches the last frame's person when the boxes overlap at least this much.
 FACE_TRACK_IOU = 0.3
 

@@ -91,7 +91,8 @@ def run_models_status(args: argparse.Namespace) -> int:
 
 
 def run_perceive(args: argparse.Namespace) -> int:
-    from cogarch.tier4_skills.people.camera_pipeline import CameraPeoplePipeline
+    from cogarch.tier4_skills.people.camera_pipeline import (VIDEO_FACE_RECHECK,
+                                                             CameraPeoplePipeline)
     from cogarch.tier4_skills.people.person_detector import (VIDEO_FAR_INTERVAL,
                                                              make_person_detector)
 
@@ -114,8 +115,11 @@ def run_perceive(args: argparse.Namespace) -> int:
             # A far tile every few frames: the sweep spans frames, the tracker bridges it.
             options["far_search"] = "cycle"
             options["far_interval"] = VIDEO_FAR_INTERVAL
+    video = source.suffix.lower() in VIDEO_SUFFIXES and not source.is_dir()
+    # A video's frames follow one another: a face seen is followed rather than searched for.
     pipeline = CameraPeoplePipeline(make_person_detector(args.detector, **options),
-                                    models_dir=args.models_dir, face_search=args.face_search)
+                                    models_dir=args.models_dir, face_search=args.face_search,
+                                    face_recheck=VIDEO_FACE_RECHECK if video else None)
     records: list[dict[str, Any]] = []
     failed: list[str] = []
     if source.is_dir():

@@ -107,9 +107,11 @@ class SSDLitePersonDetector:
       a part of it; the 300-pixel row suits people of about 170-250 px (4-6 m), the 200-pixel
       row people of about 100-170 px (6-9 m).
 
-    Boxes of both passes are merged by non-maximum suppression; a far-pass box cut by its
-    tile's edge inside the image, or lying mostly inside a whole-view box, is a piece of a
-    near person and is dropped.
+    Boxes of both passes are merged by non-maximum suppression. A far-pass box lying mostly
+    inside a whole-view box is a piece of a near person and is dropped. A far-pass box cut by
+    its tile's edge inside the image may be a piece of a near person or a far person who only
+    just fits; it is read again in a tile centred on it (``max_rereads`` at most per call)
+    and kept only if found whole there.
 
     Args:
         models_dir: the models cache (default: $COGARCH_MODELS_DIR or ~/.cache/cogarch/models).
@@ -123,6 +125,8 @@ class SSDLitePersonDetector:
         far_interval: with "cycle", calls per far tile (1: a far tile on every call, costing
             two network runs a frame; 2: one and a half on average).
         iou_threshold: overlap above which two boxes are one person.
+        max_rereads: most far-pass boxes cut by a tile edge read again per call (one network
+            run each; 0: cut boxes are dropped, as before).
 
     Raises:
         ModelsMissingError: the weights are not fetched yet.
@@ -148,6 +152,8 @@ class SSDLitePersonDetector:
         if not 0.0 <= far_centre <= 1.0 or not far_scales or min(far_scales) <= 0:
             raise ValueError(f"need 0 <= far_centre <= 1 and far_scales all > 0, "
                              f"got {far_centre}, {far_scales}")
+        if int(max_rereads) != max_rereads or max_rereads < 0:
+            raise ValueError(f"max_rereads must be a whole number >= 0, got {max_rereads}")
         if int(far_interval) != far_interval or far_interval < 1:
             raise ValueError(f"far_interval must be a whole number >= 1, got {far_interval}")
         files = person_model_files(models_dir)
@@ -186,6 +192,8 @@ class SSDLitePersonDetector:
                         cut.append(d)
                     elif not any(_inside_share(d.box, b) > 0.7 for b in near):
                         found.append(d)
+            # A cut box inside a whole-view box is a piece of that near person: not re-read.
+            cut = [d for d in cut if not any(_inside_share(d.box, b) > 0.7 for b in near)]
             found += [d for d in self._reread(image, cut, found)
                       if not any(_inside_share(d.box, b) > 0.7 for b in near)]
         return _suppress(found, self.iou_threshold)
