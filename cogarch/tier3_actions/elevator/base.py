@@ -196,6 +196,14 @@ class ElevatorAction(ActionComponent):
                 out.append(node)
         return out
 
+    def inward_speed(self, node: str) -> float:
+        """How fast a tracked person walks into the cab (m/s, negative: out of it)."""
+        assert self.geometry is not None
+        dx, dy = self.geometry.door_point(1.0)
+        cx, cy = self.geometry.door_centre
+        vx, vy = (self.graph.node(node).get("velocity") or (0.0, 0.0))[:2]
+        return float(vx * (dx - cx) + vy * (dy - cy))
+
     def people_in_the_doorway(self, depth: float = 0.3) -> list[str]:
         """Tracked people in the doorway: within ``depth`` of the door line inside the cab
         or within 0.8 m of it outside (someone there is passing through, or about to)."""

@@ -64,11 +64,38 @@ class EnterElevatorAction(ElevatorAction):
             "door_openings") or 0)
         self._settled_inside = False
         self._riders: dict[tuple[float, float], Point] = {}
+        self._going_in: dict[str, float] = {}  # person -> last seen walking into the cab
+        self._following_since: float | None = None
         cab_symbol = self.arguments[3]
         x, y, _ = pose_in_map(self.graph, cab_symbol, "cab waypoint")
         self.spot = self.free_spot((x, y))
-        # Through the middle of the doorway first, then to the spot.
-        self.route = [self.geometry.door_point(-0.3), self.geometry.door_point(0.45), self.spot]
+        self.route = self.entry_route()
+
+    def entry_route(self) -> list[Point]:
+        """Through the doorway, then to the spot: along the doorway's lane farthest from the
+        riders standing just inside (the middle when nobody is near), so that a rider at the
+        front of the cab does not block the way in."""
+        assert self.geometry is not None and self.spot is not None
+        radius = float(getattr(self.runtime.robot, "radius", 0.27))
+        # (the jambs are walls of some thickness: keep well clear of them)
+        slack = max(0.0, 0.5 * self.geometry.door_width - radius - 0.12)
+        x1, y1, x2, y2 = self.geometry.door
+        width = self.geometry.door_width or 1.0
+        ux, uy = (x2 - x1) / width, (y2 - y1) / width
+        riders = [(px, py) for _, px, py in self.people_in_cab()]
+
+        def lane(offset: float, depth: float) -> Point:
+            px, py = self.geometry.door_point(depth)  # type: ignore[union-attr]
+            return (px + offset * ux, py + offset * uy)
+
+        def clearance(offset: float) -> float:
+            inside = lane(offset, 0.45)
+            return min((math.hypot(inside[0] - px, inside[1] - py) for px, py in riders),
+                       default=math.inf)
+
+        offsets = (0.0, -slack, slack) if slack > 0.02 else (0.0,)
+        best = max(offsets, key=lambda o: (min(clearance(o), 1.0), -abs(o)))
+        return [lane(best, -0.3), lane(best, 0.45), self.spot]
 
     def free_spot(self, preferred: Point) -> Point:
         """A point of the cab clear of the riders (the preferred one when nobody is near)."""
@@ -103,6 +130,10 @@ class EnterElevatorAction(ElevatorAction):
         if self.phase == "approach":
             for _, px, py in self.people_in_cab():
                 self._riders[(round(px, 1), round(py, 1))] = (px, py)
+            near_door = set(self.people_in_the_doorway(0.8)) | set(self.people_moving_by_the_cab())
+            for node in near_door:
+                if self.inward_speed(node) > 0.05:
+                    self._going_in[node] = self.now
             if not in_doorway and self.door_view() is False:
                 stop(self.runtime)
                 # The call was served and is over: the replan asks for the cab again.
@@ -111,11 +142,15 @@ class EnterElevatorAction(ElevatorAction):
                 self.abort("the elevator doors closed before the robot got in")
                 return
             # Someone in the doorway is let through before the robot drives into it.
+            # (A rider standing at the front of the cab is not passing through.)
+            passing = set(self.people_in_the_doorway(0.3)) | (
+                set(self.people_in_the_doorway(0.5)) & set(self.people_moving_by_the_cab()))
             doorway_taken = not self.geometry.inside(x, y) and \
-                self.distance_to(self.geometry.door_centre) <= 1.2 and \
-                bool(self.people_in_the_doorway(0.5))
+                self.distance_to(self.geometry.door_centre) <= 1.2 and bool(passing)
             if doorway_taken or self.blocked_ahead(0.12, self.distance_to(self.route[0])):
                 stop(self.runtime)
+                if self.following((x, y)):
+                    return
                 self.block.blocked(self.now)
                 if not self.block.must_act(self.now):
                     return
@@ -133,6 +168,7 @@ class EnterElevatorAction(ElevatorAction):
                                     blockers[:2])
                 return
             self.block.clear()
+            self._following_since = None
             if self.drive_towards(self.route[0], self.speed, tolerance=0.12):
                 self.route.pop(0)
                 if len(self.route) == 1:
@@ -174,14 +210,43 @@ class EnterElevatorAction(ElevatorAction):
         self.route = []
         self.phase = "turn"
 
-    def people_coming_out(self, robot: Point) -> list[str]:
-        """Tracked people on their way out close ahead of the robot: walking in the cab or
-        its doorway, or standing in the doorway (pinned there by the robot coming in).
-        Riders standing in the cab are not coming out."""
-        assert self.geometry is not None
-        moving = set(self.people_moving_by_the_cab()) | set(self.people_in_the_doorway(0.5))
+    def following(self, robot: Point, patience: float = 8.0) -> bool:
+        """Someone walks into the cab just ahead of the robot: it waits behind them (for at
+        most ``patience`` seconds) and follows them in, instead of backing off as for people
+        coming out or asking them for room. True while it waits."""
+        ahead = self.people_going_in(robot)
+        if not ahead:
+            self._following_since = None
+            return False
+        if self._following_since is None:
+            self._following_since = self.now
+        if self.now - self._following_since > patience:
+            return False
+        self.block.clear()
+        return True
+
+    def people_going_in(self, robot: Point) -> list[str]:
+        """Tracked people close ahead who walk into the cab, or who stand in its doorway
+        having walked in a moment ago (waiting for those in front of them)."""
+        doorway = set(self.people_in_the_doorway(0.5))
         return [node for node, px, py in self.people()
-                if node in moving and math.hypot(px - robot[0], py - robot[1]) <= 1.5]
+                if math.hypot(px - robot[0], py - robot[1]) <= 1.5 and
+                (node in doorway or node in self.people_moving_by_the_cab()) and
+                self.now - self._going_in.get(node, -math.inf) <= 3.0]
+
+    def people_coming_out(self, robot: Point) -> list[str]:
+        """Tracked people on their way out close ahead of the robot: walking out of the cab,
+        or standing in the doorway (pinned there by the robot coming in). Riders standing
+        in the cab are not coming out (they are asked to make room), nor people walking in
+        ahead of the robot (it follows them)."""
+        assert self.geometry is not None
+        going_in = set(self.people_going_in(robot))
+        moving = set(self.people_moving_by_the_cab())
+        out = {node for node in moving if self.inward_speed(node) < -0.05}
+        out |= set(self.people_in_the_doorway(0.3))
+        return [node for node, px, py in self.people()
+                if node in out and node not in going_in and
+                math.hypot(px - robot[0], py - robot[1]) <= 1.5]
 
     def start_yield(self) -> None:
         """Let the people out first: back off to a point in front of the door, out of their
@@ -218,8 +283,7 @@ class EnterElevatorAction(ElevatorAction):
         if self.block.clear_for(self.now, busy):
             # Back in: a fresh spot (the riders moved) and a fresh time budget.
             self.spot = self.free_spot(self.spot)
-            self.route = [self.geometry.door_point(-0.3), self.geometry.door_point(0.45),
-                          self.spot]
+            self.route = self.entry_route()
             self.phase = "approach"
             self.block.clear()
             self.started_at = self.now

@@ -126,15 +126,9 @@ class ExitElevatorAction(ElevatorAction):
         """Someone in the way stands in the doorway or walks into the cab: on their way in
         (riders standing in the cab are not, nor riders the robot nudges towards the door,
         and backing off does not move them)."""
-        assert self.geometry is not None
-        dx, dy = self.geometry.door_point(1.0)
-        cx, cy = self.geometry.door_centre
-        inward = (dx - cx, dy - cy)
         coming = set(self.people_in_the_doorway(0.3))
-        for node in self.people_moving_by_the_cab():
-            vx, vy = (self.graph.node(node).get("velocity") or (0.0, 0.0))[:2]
-            if vx * inward[0] + vy * inward[1] > 0.1:
-                coming.add(node)
+        coming |= {node for node in self.people_moving_by_the_cab()
+                   if self.inward_speed(node) > 0.1}
         return any(b in coming for b in blockers)
 
     def try_another_lane(self, robot: Point) -> bool:
