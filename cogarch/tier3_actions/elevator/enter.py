@@ -65,6 +65,7 @@ class EnterElevatorAction(ElevatorAction):
         self._settled_inside = False
         self._riders: dict[tuple[float, float], Point] = {}
         self._going_in: dict[str, float] = {}  # person -> last seen walking into the cab
+        self._going_out: dict[str, float] = {}  # ... out of it
         self._following_since: float | None = None
         cab_symbol = self.arguments[3]
         x, y, _ = pose_in_map(self.graph, cab_symbol, "cab waypoint")
@@ -130,10 +131,7 @@ class EnterElevatorAction(ElevatorAction):
         if self.phase == "approach":
             for _, px, py in self.people_in_cab():
                 self._riders[(round(px, 1), round(py, 1))] = (px, py)
-            near_door = set(self.people_in_the_doorway(0.8)) | set(self.people_moving_by_the_cab())
-            for node in near_door:
-                if self.inward_speed(node) > 0.05:
-                    self._going_in[node] = self.now
+            self.watch_walkers()
             if not in_doorway and self.door_view() is False:
                 stop(self.runtime)
                 # The call was served and is over: the replan asks for the cab again.
@@ -225,6 +223,37 @@ class EnterElevatorAction(ElevatorAction):
         self.block.clear()
         return True
 
+    def doorway_seen_empty(self) -> bool:
+        """The laser sees through the middle of the doorway, past where anyone standing in
+        it would be: a track placed in the doorway is someone further in (the camera's
+        depth is rough at the doorway's edge), not a person pinned there."""
+        assert self.geometry is not None
+        x, y, _ = self.pose()
+        if self.geometry.inside(x, y):
+            return False
+        angles, ranges = self.beams_towards(self.geometry.door_point(0.3), 0.2)
+        if len(ranges) < 2:
+            return False
+        far = self.geometry.distance_to_door_line(x, y) + 0.4
+        finite = np.where(np.isfinite(ranges), ranges, 30.0)
+        return bool(np.all(finite * np.abs(np.cos(angles - math.atan2(
+            self.geometry.door_point(1.0)[1] - self.geometry.door_centre[1],
+            self.geometry.door_point(1.0)[0] - self.geometry.door_centre[0]))) > far))
+
+    def watch_walkers(self) -> None:
+        """Note who walks into the cab and who walks out of it, by or in its doorway."""
+        # (Above the tracker's noise on someone standing: up to 0.1 m/s.)
+        for node in set(self.people_in_the_doorway(0.8)) | set(self.people_moving_by_the_cab()):
+            speed = self.inward_speed(node)
+            if speed > 0.15:
+                self._going_in[node] = self.now
+            elif speed < -0.15:
+                self._going_out[node] = self.now
+
+    def walked_in(self, node: str) -> bool:
+        """The person was last seen walking into the cab (a rider now, not on the way out)."""
+        return self._going_in.get(node, -math.inf) > self._going_out.get(node, -math.inf)
+
     def people_going_in(self, robot: Point) -> list[str]:
         """Tracked people close ahead who walk into the cab, or who stand in its doorway
         having walked in a moment ago (waiting for those in front of them)."""
@@ -243,7 +272,9 @@ class EnterElevatorAction(ElevatorAction):
         going_in = set(self.people_going_in(robot))
         moving = set(self.people_moving_by_the_cab())
         out = {node for node in moving if self.inward_speed(node) < -0.05}
-        out |= set(self.people_in_the_doorway(0.3))
+        if not self.doorway_seen_empty():
+            out |= {node for node in self.people_in_the_doorway(0.3)
+                    if not self.walked_in(node)}
         return [node for node, px, py in self.people()
                 if node in out and node not in going_in and
                 math.hypot(px - robot[0], py - robot[1]) <= 1.5]
@@ -274,19 +305,33 @@ class EnterElevatorAction(ElevatorAction):
             return
         if not turn_towards(self.runtime, self.geometry.door_centre, tolerance=0.2):
             return
-        x, y, _ = self.pose()
-        busy = bool(self.people_moving_by_the_cab()) or any(
-            self.geometry.distance_to_door_line(px, py) <= 0.6 and
-            abs(px - self.geometry.door_centre[0]) <= 0.5 * self.geometry.door_width + 0.2
-            and not self.geometry.inside(px, py, margin=-0.3)
-            for _, px, py in self.people())
-        if self.block.clear_for(self.now, busy):
+        if self.block.clear_for(self.now, self.way_out_busy()):
             # Back in: a fresh spot (the riders moved) and a fresh time budget.
             self.spot = self.free_spot(self.spot)
             self.route = self.entry_route()
             self.phase = "approach"
             self.block.clear()
             self.started_at = self.now
+
+    def way_out_busy(self) -> bool:
+        """While backed off: someone still comes out (walks out of the cab, or stands in
+        the doorway without having walked in). People walking into the cab, and riders
+        walking to their places inside, do not keep the robot out: the doors do not wait
+        for it, so it follows them in."""
+        assert self.geometry is not None
+        self.watch_walkers()
+        for node, px, py in self.people():
+            if self.walked_in(node):
+                continue
+            vx, vy = (self.graph.node(node).get("velocity") or (0.0, 0.0))[:2]
+            near_door = self.geometry.distance_to_door_line(px, py) <= 0.6 and \
+                abs(px - self.geometry.door_centre[0]) <= 0.5 * self.geometry.door_width + 0.2
+            if self.geometry.inside(px, py, margin=-0.3) or not near_door and \
+                    not self.geometry.inside(px, py, margin=0.2):
+                continue  # deep in the cab, or away from it
+            if self.inward_speed(node) < -0.05 or near_door:
+                return True
+        return False
 
     def waiting_for(self) -> str:
         if self.phase == "yield":
