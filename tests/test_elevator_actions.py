@@ -338,3 +338,42 @@ def test_exit_elevator_asks_standing_riders_to_make_room_and_does_not_back_off()
     assert feedback.status is ActionStatus.FAILED
     assert not any("after you" in t for t in said), said
     assert sum("make room" in t for t in said) >= 2, said
+
+
+def test_enter_elevator_follows_someone_walking_in_ahead_instead_of_backing_off() -> None:
+    # A boarder between the robot and the door walks into the cab: the robot waits behind
+    # them and follows them in (backing off and waiting for a clear doorway lets the doors
+    # close on it), and does not ask them for room either.
+    runtime, world, kb = scene([person("boarder", -2.77, -1.0, compliance=0.0)])
+    world.robot.teleport(-2.77, -0.2, -1.57)
+    world.move_person_to("boarder", (-2.3, -3.3))
+    action = EnterElevatorAction(timeout=30.0)
+    feedback = run(runtime, action, ("tiago", "main_elevator", "wp_elevator_door", "wp_elevator",
+                                     "floor_0"))
+    said = robot_said(runtime)
+    assert feedback.status is ActionStatus.SUCCEEDED, feedback.reason
+    assert "Sorry, after you." not in said, said
+    assert not any("make room" in t for t in said), said
+
+
+def test_enter_elevator_takes_a_rider_at_the_front_of_the_cab_for_a_rider() -> None:
+    # A rider standing just inside the cab, right of the doorway's middle, is not coming
+    # out: the robot does not back off for them, and heads through the doorway's left lane.
+    runtime, world, kb = scene([person("front", -2.5, -1.8, compliance=0.0)])
+    world.robot.teleport(-2.77, -0.6, -1.57)
+    action = EnterElevatorAction(timeout=12.0)
+    run(runtime, action, ("tiago", "main_elevator", "wp_elevator_door", "wp_elevator", "floor_0"))
+    assert "Sorry, after you." not in robot_said(runtime)
+    assert action.entry_route()[1][0] < -2.77  # the lane away from the rider
+
+
+def test_enter_elevator_sees_through_an_empty_doorway_with_its_laser() -> None:
+    for people, empty in (([], True), ([person("pinned", -2.77, -1.6, compliance=0.0)], False)):
+        runtime, world, kb = scene(people)
+        world.robot.teleport(-2.77, -0.4, -1.57)
+        action = EnterElevatorAction(timeout=5.0)
+        runtime.add(action)
+        action.dispatch(("tiago", "main_elevator", "wp_elevator_door", "wp_elevator", "floor_0"))
+        runtime.activate(action.name, "test-executive")
+        runtime.run(duration=0.3)
+        assert action.doorway_seen_empty() is empty
