@@ -65,7 +65,7 @@ def first_runs() -> dict[str, tuple[float, int]]:
     return times
 
 
-def sweep(seeds: range, world: str = "less_helpful", faults: tuple[str, ...] = (),
+def sweep(seeds: range | list[int], world: str = "less_helpful", faults: tuple[str, ...] = (),
           echo: bool = False) -> dict:
     """Run the challenge once per seed: successes, failures with reasons, times, crashes."""
     from cogarch.elevator.run import run_challenge
@@ -142,12 +142,17 @@ def run(quick: bool) -> list[dict]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--seeds", default="0:20", help="first:last (exclusive), default 0:20")
+    parser.add_argument("--seeds", default="0:20",
+                        help="first:last (exclusive), or a list a,b,c (in that order); default 0:20")
     parser.add_argument("--world", default="less_helpful", choices=("less_helpful", "helpful"))
     parser.add_argument("--fault", action="append", default=[])
     args = parser.parse_args()
-    first, last = (int(v) for v in args.seeds.split(":"))
-    result = sweep(range(first, last), args.world, tuple(args.fault), echo=True)
+    if ":" in args.seeds:
+        first, last = (int(v) for v in args.seeds.split(":"))
+        seeds: range | list[int] = range(first, last)
+    else:
+        seeds = [int(v) for v in args.seeds.split(",")]
+    result = sweep(seeds, args.world, tuple(args.fault), echo=True)
     print(f"{args.world} {'+'.join(args.fault) or 'plain'} seeds {args.seeds}: "
           f"{result['successes']}/{result['runs']} ({result['rate']:.0f} %), "
           f"{result['crashes']} crashes, warm wall median {statistics.median(result['walls']):.1f} s, "
