@@ -486,8 +486,11 @@ def run_metrics(run: MissionRun) -> dict[str, Any]:
     world = run.world
     robot = Trajectory.from_rows(world.robot_trajectory())
     tracks = []
+    recorded = world.people_trajectories()
     for person in world.people:
-        rows, moods = world.person_trajectory(person.id)
+        if person.id not in recorded:  # nobody recorded (no step yet): an empty track
+            recorded[person.id] = world.person_trajectory(person.id)
+        rows, moods = recorded[person.id]
         tracks.append(PersonTrack(person.id, rows[:, 0], rows[:, 1], rows[:, 2], moods,
                                   person.radius))
     # No waypoint list: success is the mission's own outcome, and no collision.

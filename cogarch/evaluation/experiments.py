@@ -280,8 +280,10 @@ def run_once(task: RunTask) -> RunOutcome:
             ros_session.close()
     robot = world.robot_trajectory()
     people, moods = {}, {}
+    recorded = world.people_trajectories()
     for person in world.people:
-        people[person.id], moods[person.id] = world.person_trajectory(person.id)
+        people[person.id], moods[person.id] = recorded[person.id] if person.id in recorded \
+            else world.person_trajectory(person.id)
     outcome = RunOutcome(task, reached, reason, float(world.time), 0.0, robot, people, moods)
     outcome.metrics = evaluate_outcome(outcome, world.robot.radius,
                                        {p.id: p.radius for p in world.people},

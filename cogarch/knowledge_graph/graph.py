@@ -58,6 +58,14 @@ class KnowledgeGraph:
         self._parent: dict[str, str] = {}
         self._transform: dict[str, tuple[Transform, float | None]] = {}
         self._listeners: list[Listener] = []
+        # Node ids by type, in insertion order (``nodes(type)`` is asked every tick).
+        self._by_type: dict[str, dict[str, None]] = {}
+        # Each transform arc's networkx data, by child (a pose update writes only that).
+        self._arc_data: dict[str, dict[str, Any]] = {}
+        # pose2d results by (frame, in_frame), with the arcs they were composed from: several
+        # components ask for the robot's pose between two pose updates.
+        self._poses: dict[tuple[str, str], tuple[tuple[tuple[str, Any], ...],
+                                                  tuple[float, float, float]]] = {}
 
     # ------------------------------------------------------------------------------- nodes
     def add_node(self, node_id: str, node_type: str, **attrs: Any) -> None:
@@ -71,6 +79,7 @@ class KnowledgeGraph:
                 self.update_node(node_id, **attrs)
             return
         self._g.add_node(node_id, type=node_type, **attrs)
+        self._by_type.setdefault(node_type, {})[node_id] = None
         if self._listeners:
             self._notify(GraphEvent("add", "node", node=node_id, attrs=self.node(node_id)))
 
@@ -94,6 +103,7 @@ class KnowledgeGraph:
                     self.remove_transform(source, target)
                 else:
                     self.remove_arc(source, target, key)
+        self._by_type[self._g.nodes[node_id]["type"]].pop(node_id, None)
         self._g.remove_node(node_id)
         if self._listeners:
             self._notify(GraphEvent("remove", "node", node=node_id))
@@ -112,7 +122,7 @@ class KnowledgeGraph:
         """Node ids, all or of one type, in insertion order."""
         if node_type is None:
             return list(self._g.nodes)
-        return [n for n, t in self._g.nodes(data="type") if t == node_type]
+        return list(self._by_type.get(node_type, ()))
 
     def _node_data(self, node_id: str) -> dict[str, Any]:
         try:
@@ -197,9 +207,10 @@ class KnowledgeGraph:
         kind = "update" if current_parent is not None else "add"
         self._parent[child] = parent
         self._transform[child] = (transform, stamp)
-        arc = self._g.succ[parent].get(child, {}).get(TRANSFORM_KEY)
+        arc = self._arc_data.get(child)
         if arc is None:
             self._g.add_edge(parent, child, key=TRANSFORM_KEY, transform=transform, stamp=stamp)
+            self._arc_data[child] = self._g.succ[parent][child][TRANSFORM_KEY]
         else:  # a pose update (every tick for the robot and each person): the arc's data only
             arc["transform"] = transform
             arc["stamp"] = stamp
@@ -211,6 +222,7 @@ class KnowledgeGraph:
             return
         del self._parent[child]
         del self._transform[child]
+        del self._arc_data[child]
         self._g.remove_edge(parent, child, key=TRANSFORM_KEY)
         if self._listeners:
             self._notify(GraphEvent("remove", "transform", source=parent, target=child))
@@ -239,6 +251,12 @@ class KnowledgeGraph:
         if target_frame == source_frame:
             self._node_data(target_frame)
             return Transform()
+        down, up = self._paths(target_frame, source_frame)
+        return self._compose(down, up)
+
+    def _paths(self, target_frame: str, source_frame: str) -> tuple[list[str], list[str]]:
+        """The frames whose arcs join the two: (the source's side, child first, up to the
+        common ancestor; the target's side likewise)."""
         parent = self._parent
         # Chain from the source up to its root, remembering where each ancestor sits.
         source_chain = [source_frame]
@@ -259,26 +277,48 @@ class KnowledgeGraph:
                                  f"by transform arcs (roots '{frame}' and '{source_chain[-1]}')")
             frame = parent[frame]
             target_chain.append(frame)
-        common = position[frame]
+        return source_chain[:position[frame]], target_chain[:-1]
+
+    def _compose(self, down: list[str], up: list[str]) -> Transform:
         tf = self._transform
         # ancestor_T_source: compose downwards from the common ancestor to the source.
         matrix = None
-        for child in reversed(source_chain[:common]):
+        for child in reversed(down):
             m = tf[child][0].matrix
             matrix = m if matrix is None else matrix @ m
         # ancestor_T_target, then target_T_source = inverse(ancestor_T_target) * ancestor_T_source.
-        up = None
-        for child in reversed(target_chain[:-1]):
+        above = None
+        for child in reversed(up):
             m = tf[child][0].matrix
-            up = m if up is None else up @ m
+            above = m if above is None else above @ m
         result = Transform(matrix) if matrix is not None else Transform()
-        if up is not None:
-            result = Transform(up).inverse() * result
+        if above is not None:
+            result = Transform(above).inverse() * result
         return result
 
     def pose2d(self, frame: str, in_frame: str = "map") -> tuple[float, float, float]:
-        """(x, y, yaw) of ``frame`` in ``in_frame``."""
-        return self.lookup_transform(in_frame, frame).to_2d()
+        """(x, y, yaw) of ``frame`` in ``in_frame``.
+
+        Remembered until an arc between the two changes: the same numbers as composing anew.
+        """
+        key = (frame, in_frame)
+        cached = self._poses.get(key)
+        tf = self._transform
+        if cached is not None:
+            links, pose = cached
+            for child, entry in links:
+                if tf.get(child) is not entry:
+                    break
+            else:
+                return pose
+        if frame == in_frame:
+            return self.lookup_transform(in_frame, frame).to_2d()
+        down, up = self._paths(in_frame, frame)
+        pose = self._compose(down, up).to_2d()
+        if len(self._poses) > 512:  # frames of people long gone: start afresh
+            self._poses.clear()
+        self._poses[key] = (tuple((child, tf[child]) for child in down + up), pose)
+        return pose
 
     # ------------------------------------------------------------------------ notifications
     def subscribe(self, listener: Listener) -> Callable[[], None]:

@@ -492,6 +492,22 @@ class World:
                     break
         return np.array(rows).reshape(-1, 3), moods
 
+    def people_trajectories(self) -> dict[str, tuple[np.ndarray, list[str]]]:
+        """``person_trajectory`` of everyone recorded, from one pass over the history (one
+        pass per person cost as much as a tenth of a run's simulation)."""
+        rows: dict[str, list[tuple[float, float, float]]] = {}
+        moods: dict[str, list[str]] = {}
+        for snapshot in self.history:
+            t = snapshot.t
+            for state in snapshot.people:
+                mine = rows.get(state.id)
+                if mine is None:  # (ids are unique within a snapshot)
+                    mine = rows[state.id] = []
+                    moods[state.id] = []
+                mine.append((t, state.x, state.y))
+                moods[state.id].append(state.mood)
+        return {pid: (np.array(r).reshape(-1, 3), moods[pid]) for pid, r in rows.items()}
+
 
 def _point_segment_distance(px: float, py: float, x1: float, y1: float, x2: float, y2: float) -> float:
     dx, dy = x2 - x1, y2 - y1

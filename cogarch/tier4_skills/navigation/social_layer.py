@@ -126,6 +126,8 @@ class SocialLayer(PeopleLayer):
         self._prepared: tuple | None = None  # (people, resolution) the arrays below are for
         self._kernel_of = np.zeros(0, dtype=np.int64)
         self._cells = np.zeros((0, 2), dtype=np.float64)  # person x, y
+        self._radius_settings: tuple | None = None   # what ``_radii`` was worked out with
+        self._radii: dict[tuple, float] = {}
 
     # ------------------------------------------------------------------ zone geometry
     def radius(self, mood: str) -> float:
@@ -136,6 +138,23 @@ class SocialLayer(PeopleLayer):
         """A person's personal-zone radius (m): from their mood belief when the tracker has
         one (:func:`~cogarch.proxemics.zone_radius_of_belief` at ``belief_level``), else
         their mood's."""
+        # Asked for every person several times a tick, with a handful of distinct beliefs:
+        # remembered per (belief, mood) for the table and level it was worked out with.
+        settings = (self.belief_level, tuple(self.personal_zone_radius.items()))
+        if self._radius_settings != settings:
+            self._radius_settings, self._radii = settings, {}
+        key = (person.mood_probabilities, person.mood)
+        try:
+            radius = self._radii.get(key)
+        except TypeError:  # a belief given as a list, not the tracker's tuple
+            return self._zone_radius(person)
+        if radius is None:
+            radius = self._radii[key] = self._zone_radius(person)
+            if len(self._radii) > 1024:  # beliefs of ever new probabilities: start afresh
+                self._radii = {}
+        return radius
+
+    def _zone_radius(self, person: Person) -> float:
         if person.mood_probabilities:
             try:
                 return zone_radius_of_belief(dict(person.mood_probabilities), self.belief_level,
