@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -32,23 +33,31 @@ CHALLENGE = Path(__file__).resolve().parents[1] / "examples" / "elevator_challen
 FAULT_VARIANTS = ("doors_stay_closed", "door_blocked", "no_press", "no_answer")
 
 
-def _cold_run(package: Path | None = None) -> tuple[float, int]:
-    """Wall seconds and exit code of ``cogarch run`` on the challenge in a new process (with
-    ``package`` first on the path: a copy of cogarch; None: this checkout)."""
+def _cold_run(package: Path | None = None) -> tuple[float, int, float]:
+    """Wall seconds, exit code and CPU seconds of ``cogarch run`` on the challenge in a new
+    process (with ``package`` first on the path: a copy of cogarch; None: this checkout).
+
+    The CPU seconds (the child's user + system time, its own children included) are the
+    figure to compare when the machine is loaded: the wall time then mostly measures the
+    other processes."""
     env = dict(os.environ)
     if package is not None:
         env["PYTHONPATH"] = os.pathsep.join([str(package), env.get("PYTHONPATH", "")])
         env.pop("NUMBA_CACHE_DIR", None)  # the copy's own __pycache__, as on a fresh clone
     with tempfile.TemporaryDirectory() as out:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         started = time.perf_counter()
         # From the copy's folder: `python -m` puts the working directory first on the path.
         done = subprocess.run([sys.executable, "-m", "cogarch.cli", "run", str(CHALLENGE),
                                "--seed", "0", "--out", out, "--quiet"],
                               capture_output=True, text=True, check=False, env=env, cwd=package)
-        return time.perf_counter() - started, done.returncode
+        wall = time.perf_counter() - started
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        return wall, done.returncode, cpu
 
 
-def first_runs() -> dict[str, tuple[float, int]]:
+def first_runs() -> dict[str, tuple[float, int, float]]:
     """The first run of a fresh install, the second one (warm), and the first one without
     the shipped kernels (the reference: every kernel compiled on the user's machine)."""
     package = CHALLENGE.parents[1] / "cogarch"
@@ -97,8 +106,8 @@ def _reasons(failures: list[tuple[int, str]]) -> str:
 
 def run(quick: bool) -> list[dict]:
     first = first_runs()
-    (cold, code), (warm, warm_code), (compiling, _) = (first["first"], first["second"],
-                                                        first["compiling"])
+    (cold, code, cold_cpu), (warm, warm_code, warm_cpu), (compiling, _, compiling_cpu) = (
+        first["first"], first["second"], first["compiling"])
     cold_load = os.getloadavg()[0]
     from cogarch.kernels import fresh_entries
 
@@ -110,7 +119,9 @@ def run(quick: bool) -> list[dict]:
          "measured": cold, "unit": "s", "target": "<= 8 s",
          "passed": cold <= 8.0 and code == 0 and warm_code == 0,
          "reference": f"the second run (warm) {warm:.1f} s; the first run without the shipped "
-                      f"kernels (all compiled) {compiling:.1f} s; exit code {code}; load "
+                      f"kernels (all compiled) {compiling:.1f} s; CPU seconds first / warm / "
+                      f"all compiled {cold_cpu:.1f} / {warm_cpu:.1f} / {compiling_cpu:.1f}; "
+                      f"exit code {code}; load "
                       f"average {cold_load:.1f}; shipped kernels fresh: "
                       f"{len(fresh) - len(stale)} of {len(fresh)}"
                       + (f" (stale: {', '.join(stale)}; run python -m cogarch.kernels ship)"

@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import cProfile
+import json
+import math
 import os
 import pstats
+import resource
 import subprocess
 import sys
 import tempfile
@@ -64,14 +67,27 @@ def _profile_shares(method: str) -> dict[str, float]:
     return shares
 
 
-def _paper_command(seeds: int, jobs: int) -> tuple[float, int]:
-    """Wall seconds of ``cogarch experiment paper --seeds N --jobs J`` and its exit code."""
+def _paper_command(seeds: int, jobs: int) -> tuple[float, int, float, float]:
+    """Wall seconds of ``cogarch experiment paper --seeds N --jobs J``, its exit code, the CPU
+    seconds of the command and its workers, and the simulated seconds it ran.
+
+    On a shared machine the wall time mostly measures the other processes; simulated seconds
+    per CPU second is the command's own speed (the target's 40 s on 2 cores needs ~100x)."""
     with tempfile.TemporaryDirectory() as out:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         started = time.perf_counter()
         done = subprocess.run([sys.executable, "-m", "cogarch.cli", "experiment", "paper",
                                "--seeds", str(seeds), "--jobs", str(jobs), "--out", out],
                               cwd=REPO, capture_output=True, text=True)
-        return time.perf_counter() - started, done.returncode
+        wall = time.perf_counter() - started
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        try:
+            simulated = float(json.loads((Path(out) / "results.json").read_text())
+                              ["config"]["simulated_s"])
+        except (OSError, KeyError, ValueError):
+            simulated = math.nan
+        return wall, done.returncode, cpu, simulated
 
 
 def run(quick: bool) -> list[dict]:
@@ -92,11 +108,13 @@ def run(quick: bool) -> list[dict]:
                      "unit": "%", "target": "(profile)", "passed": True})
     jobs = min(2, ex.default_jobs())
     seeds = 2 if quick else 10
-    wall, code = _paper_command(seeds, jobs)
+    wall, code, cpu, simulated = _paper_command(seeds, jobs)
     target = 40.0 * seeds / 10
     rows.append({"benchmark": f"cogarch experiment paper --seeds {seeds} --jobs {jobs}",
                  "measured": wall, "unit": "s", "target": f"<= {target:.0f} s (40 s for 10 seeds)",
                  "passed": code == 0 and wall <= target,
-                 "reference": f"exit code {code}; {os.cpu_count()} CPUs visible, load average "
+                 "reference": f"exit code {code}; {cpu:.0f} CPU s for {simulated:.0f} simulated s "
+                              f"({simulated / max(cpu, 1e-9):.0f}x per CPU second); "
+                              f"{os.cpu_count()} CPUs visible, load average "
                               f"{os.getloadavg()[0]:.1f}"})
     return rows
