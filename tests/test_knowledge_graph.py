@@ -160,7 +160,11 @@ def test_add_nodes_is_add_node_for_each() -> None:
     graph.add_nodes({"p1": {"type": "person", "mood": "neutral"}, "p2": {"type": "person"}})
     assert graph.node("p1") == {"type": "person", "mood": "neutral"}
     assert [(e.kind, e.node) for e in events] == [("add", "p1"), ("add", "p2")]
+    assert graph.nodes("person") == ["p1", "p2"]  # the by-type index sees the fast path
+    graph.remove_node("p2")
+    assert graph.nodes("person") == ["p1"]
     graph.add_nodes({"p3": {"type": "person"}, "robot": {"type": "robot", "battery": 0.4}})
+    assert graph.nodes("person") == ["p1", "p3"]
     assert graph.node("robot")["battery"] == 0.4 and graph.has_node("p3")
     with pytest.raises(GraphError, match="'p4': attributes need a 'type'"):
         graph.add_nodes({"p4": {"mood": "neutral"}})

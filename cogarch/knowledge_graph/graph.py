@@ -119,10 +119,12 @@ class KnowledgeGraph:
         # What networkx's add_nodes_from does for new nodes, without its per-node exception,
         # copy and update (half the time): its data layout, the same since networkx 2.0.
         succ, pred, data = graph._succ, graph._pred, graph._node
+        by_type = self._by_type
         for node_id, attrs in nodes.items():
             succ[node_id] = {}
             pred[node_id] = {}
             data[node_id] = dict(attrs)
+            by_type.setdefault(attrs["type"], {})[node_id] = None
         nx._clear_cache(graph)
         if self._listeners:
             for node_id in nodes:
