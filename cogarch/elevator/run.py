@@ -29,6 +29,7 @@ from cogarch.elevator.scoring import (FloorRecognition, MissionRecord, Score, ma
                                       score_run)
 from cogarch.elevator.world import ChallengeConfig, SciRocWorld, build_world, load_config
 from cogarch.errors import CogarchError, ConfigError
+from cogarch.evaluation.localization_error import LocalizationErrorRecorder
 from cogarch.evaluation.metrics import PersonTrack, Trajectory
 from cogarch.sim.adapter import SimulatedRobot, SimulatorComponent
 from cogarch.sim.identities import PersonIdentities
@@ -240,10 +241,22 @@ def build_runtime(config: ChallengeConfig, sworld: SciRocWorld, echo: TextIO | N
     graph = KnowledgeGraph()
     runtime = Runtime(clock=SimClock(world.time), graph=graph,
                       robot=AddressingRobot(world, graph))
-    runtime.add(SimulatorComponent(world=world))
+    perfect = sworld.localization == "perfect"
+    runtime.add(SimulatorComponent(world=world, perfect_localization=perfect))
     runtime.activate("simulator")
     KnowledgeGraphSync(kb, graph, types=SYNC_TYPES, predicates=SYNC_PREDICATES)
     _elevator_node(graph, config)
+    if not perfect:
+        from cogarch.tier4_skills.localization.skill import LocalizationSkill
+
+        # The robot starts where the problem says (robot_at), on the floor it says
+        # (robot_at_floor); from there on it knows only what its odometry and laser tell it.
+        # Every floor has the same floor plan in the simulator, so one map serves them all.
+        runtime.add(LocalizationSkill(maps=world.occupancy_map, config=config.localization,
+                                      seed=sworld.seed, robot=config.robot))
+        runtime.activate("localization")
+    runtime.add(LocalizationErrorRecorder(world))
+    runtime.activate("localization_recorder")
 
     # Sim-side behaviour first, so that people react in the same tick as the world.
     cab = world.elevator
@@ -359,6 +372,12 @@ def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None
         Path(result.files["report"]).write_text(json.dumps(report, indent=2, default=_json))
     if echo is not None:
         print(score.table(), file=echo)
+        loc = report["localization"]
+        if "position_error_m" in loc and loc["mode"] != "perfect":
+            pos, head = loc["position_error_m"], loc["heading_error_deg"]
+            print(f"localisation ({loc['mode'].replace('_', ' ')}): position error mean "
+                  f"{pos['mean']:.3f} m, max {pos['max']:.3f} m, final {pos['final']:.3f} m; "
+                  f"heading mean {head['mean']:.1f} deg, max {head['max']:.1f} deg", file=echo)
         print(f"sim time {report['sim_time_s']:.1f} s, wall time {report['wall_time_s']:.1f} s"
               + (f"; report in {out}" if out else ""), file=echo, flush=True)
     return result
@@ -469,8 +488,21 @@ def _report(runtime: Any, world: World, machine: Any, config: ChallengeConfig,
         "sim_time_s": round(float(world.time), 3),
         "wall_time_s": round(wall, 3),
         "collisions_counted_by_simulator": world.collisions,
+        "localization": _localization_report(runtime, sworld),
         "log": [line.line() for line in runtime.log_lines],  # the components' self.log lines
     })
+    return report
+
+
+def _localization_report(runtime: Any, sworld: SciRocWorld) -> dict[str, Any]:
+    """How the robot knew its pose, and how far its estimate was from the truth."""
+    report: dict[str, Any] = {"mode": sworld.localization,
+                              **runtime.components["localization_recorder"].summary()}
+    skill = runtime.components.get("localization")
+    if skill is not None:
+        report["status"] = skill.status
+        report["events"] = [{"time": round(t, 3), "floor": floor, "status": status,
+                             "reason": reason} for t, floor, status, reason in skill.events]
     return report
 
 

@@ -18,6 +18,7 @@ from cogarch.elevator.passengers import Passenger
 from cogarch.errors import ConfigError
 from cogarch.sim.scenario import PersonSpec, Scenario, load_scenario
 from cogarch.sim.yaml_document import Located, load_yaml
+from cogarch.tier4_skills.localization.config import LocalizationConfig, read_localization
 from cogarch.observations import MOODS
 
 #: The fault variants a run can inject (see :class:`cogarch.elevator.faults.ElevatorFaults`).
@@ -29,7 +30,11 @@ FAULTS: dict[str, str] = {
 }
 
 CONFIG_KEYS = ("mission", "problem", "world", "navigation", "shop_list", "time_limit", "robot", "elevator", "passengers",
-               "variation", "faults", "door_blocker", "less_helpful")
+               "variation", "faults", "door_blocker", "less_helpful", "localization")
+
+#: How the robot knows where it is: the simulator's true pose, or the particle filter
+#: (cogarch/tier4_skills/localization) on drifting odometry and the laser.
+LOCALIZATIONS = ("particle_filter", "perfect")
 
 #: The worlds a run can be in: ``helpful`` (the default, for now) and ``less_helpful``.
 WORLDS = ("less_helpful", "helpful")
@@ -52,6 +57,10 @@ class LessHelpful:
             an order drawn per seed), not along its right-hand wall.
         late_exit_rate: the share of riders who step out late at their floor.
         late_exit_delay: (min, max) seconds those riders take.
+        odometry_noise: (linear, angular, heading) drift of the base's odometry, as the
+            scenario's ``odometry_noise_*`` (docs/scenarios.md); None keeps the scenario's.
+        localization: ``particle_filter`` (the robot localises from its laser and drives on
+            the estimate) or ``perfect`` (the simulator's pose, as in the helpful world).
     """
 
     varied_replies: bool = True
@@ -62,6 +71,8 @@ class LessHelpful:
     riders_anywhere: bool = True
     late_exit_rate: float = 0.3
     late_exit_delay: tuple[float, float] = (1.5, 5.0)
+    odometry_noise: tuple[float, float, float] | None = (0.02, 0.03, 0.02)
+    localization: str = "particle_filter"
 
 
 @dataclass(frozen=True)
@@ -99,6 +110,7 @@ class ChallengeConfig:
         door_blocker: the person who stands in the doorway in the ``door_blocked`` variant.
         scenario: the arena, loaded.
         less_helpful: what the less helpful world adds to the helpful one.
+        localization: the localisation skill's parameters (section ``localization``).
         transport: the ``transport:`` section (a
             :class:`~cogarch.transport.zenoh_session.ZenohSettings`: certificates, access
             control, ``insecure``) for the runs that open one (``cogarch run --split``), or None.
@@ -120,6 +132,7 @@ class ChallengeConfig:
     scenario: Scenario
     less_helpful: LessHelpful = field(default_factory=LessHelpful)
     transport: Any = None
+    localization: LocalizationConfig = field(default_factory=LocalizationConfig)
 
 
 @dataclass
@@ -131,6 +144,7 @@ class SciRocWorld:
         cab_spots: the order riders take the cab's grid spots in (riders anywhere), or None
             for the right-hand wall.
         wrong_floor_rate: the rate drawn for this seed.
+        localization: how the robot knows its pose (one of LOCALIZATIONS).
     """
 
     scenario: Scenario
@@ -141,6 +155,7 @@ class SciRocWorld:
     world: str = "helpful"
     cab_spots: list[int] | None = None
     wrong_floor_rate: float = 0.0
+    localization: str = "perfect"
 
 
 def _path(node: Located, base: Path) -> Path:
@@ -209,6 +224,10 @@ def load_config(path: str | Path) -> ChallengeConfig:
     less_node = doc.get("less_helpful", None)
     if less_node is not None:
         less_helpful = _read_less_helpful(less_node)
+    localization = LocalizationConfig()
+    localization_node = doc.get("localization", None)
+    if localization_node is not None:
+        localization = read_localization(localization_node)
     transport = None
     transport_node = doc.get("transport", None)
     if transport_node is not None:  # checked now, even when this run opens no transport
@@ -218,7 +237,7 @@ def load_config(path: str | Path) -> ChallengeConfig:
     doc.finish()
     return ChallengeConfig(base, mission, problem, world, navigation, shop_list, time_limit, robot, elevator,
                            passengers, variation, faults, door_blocker, scenario, less_helpful,
-                           transport)
+                           transport, localization)
 
 
 def _rate(node: Located) -> float:
@@ -260,6 +279,10 @@ def _read_less_helpful(node: Located) -> LessHelpful:
                       d.late_exit_delay)
     if not 0 <= delay[0] <= delay[1]:
         raise sec.get("late_exit_delay").error(f"expected 0 <= min <= max, got {list(delay)}")
+    odometry = d.odometry_noise
+    odometry_node = sec.get("odometry_noise", None)
+    if odometry_node is not None:
+        odometry = _odometry_noise(odometry_node)
     out = LessHelpful(
         varied_replies=sec.value("varied_replies", Located.boolean, d.varied_replies),
         wrong_floor_rate=sec.value("wrong_floor_rate", _rate_range, d.wrong_floor_rate),
@@ -268,9 +291,23 @@ def _read_less_helpful(node: Located) -> LessHelpful:
         mood_confusion=confusion,
         riders_anywhere=sec.value("riders_anywhere", Located.boolean, d.riders_anywhere),
         late_exit_rate=sec.value("late_exit_rate", _rate, d.late_exit_rate),
-        late_exit_delay=(float(delay[0]), float(delay[1])))
+        late_exit_delay=(float(delay[0]), float(delay[1])),
+        odometry_noise=odometry,
+        localization=sec.value("localization", lambda n: n.choice(LOCALIZATIONS),
+                               d.localization))
     sec.finish()
     return out
+
+
+def _odometry_noise(node: Located) -> tuple[float, float, float] | None:
+    """``scenario`` (keep the world's) or {linear, angular, heading} (docs/scenarios.md)."""
+    if node.value == "scenario":
+        return None
+    sec = node.section()
+    noise = tuple(sec.value(key, lambda n: n.number(minimum=0), 0.0)
+                  for key in ("linear", "angular", "heading"))
+    sec.finish()
+    return (noise[0], noise[1], noise[2])
 
 
 def _read_variation(node: Located, people: set[str]) -> Variation:
@@ -378,12 +415,18 @@ def _less_helpful(less: LessHelpful, arena: Scenario, passengers: list[Passenger
               for p in arena.people]
     arena = replace(arena.with_people(people),
                     people_sensor=replace(arena.people_sensor, mood_confusion=less.mood_confusion))
+    if less.odometry_noise is not None:
+        linear, angular, heading = less.odometry_noise
+        arena = replace(arena, robot=replace(arena.robot, odometry_noise_linear=linear,
+                                             odometry_noise_angular=angular,
+                                             odometry_noise_heading=heading))
     order = [int(k) for k in rng.permutation(9)] if less.riders_anywhere else None
     late = []
     for p in passengers:
         is_late, delay = rng.random(), rng.uniform(*less.late_exit_delay)
         late.append(replace(p, exit_delay=float(delay) if is_late < less.late_exit_rate else 0.0))
-    return SciRocWorld(arena, late, faults, seed, blocker, "less_helpful", order, wrong)
+    return SciRocWorld(arena, late, faults, seed, blocker, "less_helpful", order, wrong,
+                       less.localization)
 
 
 def _in_cab(scenario: Scenario, x: float, y: float) -> bool:

@@ -70,24 +70,30 @@ class SimulatorComponent(Component):
 
     Every step it writes ``map -> odom`` and ``odom -> base_link``: ``odom -> base_link`` is
     the (possibly drifting) odometry and ``map -> odom`` the correction that makes
-    ``map -> base_link`` the true pose, as a perfect localiser would. On activation it adds a
-    node of type ``waypoint`` with a transform arc ``map -> <name>`` for every waypoint.
+    ``map -> base_link`` the true pose, as a perfect localiser would. With
+    ``perfect_localization=False`` it leaves ``map -> odom`` to a localisation skill
+    (:mod:`cogarch.tier4_skills.localization`), so that the robot side knows only its
+    estimate; the world keeps the truth for the metrics. On activation it adds a node of type
+    ``waypoint`` with a transform arc ``map -> <name>`` for every waypoint.
 
     Args:
         name: component name ("simulator").
         world: the world; by default the one behind ``runtime.robot`` (a SimulatedRobot).
         rate_hz: steps per simulated second (the scenario's ``simulation.rate_hz`` by default).
+        perfect_localization: publish ``map -> odom`` from the true pose.
     """
 
     name = "simulator"
     rate_hz = 20.0
 
     def __init__(self, name: str | None = None, *, world: World | None = None,
-                 rate_hz: float | None = None, **kwargs: Any) -> None:
+                 rate_hz: float | None = None, perfect_localization: bool = True,
+                 **kwargs: Any) -> None:
         if rate_hz is None and world is not None:
             rate_hz = world.scenario.rate_hz
         super().__init__(name, rate_hz=rate_hz, **kwargs)
         self._world = world
+        self.perfect_localization = perfect_localization
 
     @property
     def world(self) -> World:
@@ -117,21 +123,25 @@ class SimulatorComponent(Component):
         robot = self.world.robot
         base = self.runtime.robot.base_frame if isinstance(self.runtime.robot, SimulatedRobot) \
             else "base_link"
-        map_base = Transform.from_2d(robot.x, robot.y, robot.yaw)
         odom_base = Transform.from_2d(*robot.odom_pose)
         stamp = self.now
-        self.graph.set_transform("map", "odom", map_base * odom_base.inverse(), stamp)
+        if self.perfect_localization:
+            map_base = Transform.from_2d(robot.x, robot.y, robot.yaw)
+            self.graph.set_transform("map", "odom", map_base * odom_base.inverse(), stamp)
         self.graph.set_transform("odom", base, odom_base, stamp)
 
 
 def make_sim_runtime(scenario_or_world: Scenario | World | str, seed: int | None = None,
-                     activate: bool = True) -> tuple[Any, World]:
+                     activate: bool = True, perfect_localization: bool = True
+                     ) -> tuple[Any, World]:
     """A Runtime on a simulated clock whose robot is the simulated one, with the simulator active.
 
     Args:
         scenario_or_world: a World, a Scenario, or the path of a scenario YAML.
         seed: the world's seed (the scenario's when None; ignored for a World).
         activate: activate the "simulator" component (frames and waypoints are in the graph).
+        perfect_localization: the simulator publishes ``map -> odom`` from the truth (False:
+            a localisation skill must).
 
     Returns:
         (runtime, world).
@@ -146,7 +156,7 @@ def make_sim_runtime(scenario_or_world: Scenario | World | str, seed: int | None
             else load_scenario(scenario_or_world)
         world = World.from_scenario(scenario, seed)
     runtime = Runtime(clock=SimClock(world.time), robot=SimulatedRobot(world))
-    runtime.add(SimulatorComponent(world=world))
+    runtime.add(SimulatorComponent(world=world, perfect_localization=perfect_localization))
     if activate:
         runtime.activate("simulator")
     return runtime, world

@@ -35,8 +35,16 @@ class RobotSpec:
         max_angular_speed: turn-rate limit (rad/s).
         max_linear_accel: m/s^2 (0 means instantaneous).
         max_angular_accel: rad/s^2 (0 means instantaneous).
-        odometry_noise_linear: std of the relative error on the distance travelled (per metre).
-        odometry_noise_angular: std of the relative error on the angle turned (per radian).
+        odometry_noise_linear: std (m) of the odometry's distance error after one metre
+            driven; the error is a random walk, so after d metres it is this times sqrt(d).
+        odometry_noise_angular: std (rad) of the heading error after turning one radian
+            (times sqrt(angle) after more).
+        odometry_noise_heading: std (rad) of the heading error after one metre driven
+            straight (unequal wheels; times sqrt(d) after more): what makes odometry drift
+            sideways on a long run.
+
+    The three add up independently per step, so the drift does not depend on the simulation
+    rate (a per-step relative error would average out at a higher rate). 0 is exact odometry.
     """
 
     radius: float = 0.27
@@ -46,6 +54,12 @@ class RobotSpec:
     max_angular_accel: float = 2.0
     odometry_noise_linear: float = 0.0
     odometry_noise_angular: float = 0.0
+    odometry_noise_heading: float = 0.0
+
+    @property
+    def odometry_drifts(self) -> bool:
+        return (self.odometry_noise_linear > 0.0 or self.odometry_noise_angular > 0.0
+                or self.odometry_noise_heading > 0.0)
 
 
 class SimRobot:
@@ -136,11 +150,13 @@ class SimRobot:
     def _integrate_odometry(self, v: float, w: float, dt: float) -> None:
         s = self.spec
         dv, dw = v, w
-        if s.odometry_noise_linear > 0.0 or s.odometry_noise_angular > 0.0:
+        if s.odometry_drifts:
             noise = self.rng.normal(0.0, 1.0, 2)
-            dv = v * (1.0 + s.odometry_noise_linear * noise[0])
-            dw = w * (1.0 + s.odometry_noise_angular * noise[1]) + \
-                s.odometry_noise_angular * 0.1 * abs(v) * noise[1]
+            distance, turned = abs(v) * dt, abs(w) * dt
+            # Variances add per step, so the error after a path depends on the path only.
+            dv = v + s.odometry_noise_linear * math.sqrt(distance) * noise[0] / dt
+            dw = w + math.sqrt(s.odometry_noise_angular ** 2 * turned
+                               + s.odometry_noise_heading ** 2 * distance) * noise[1] / dt
         self.odom_x, self.odom_y, self.odom_yaw = integrate_unicycle(
             self.odom_x, self.odom_y, self.odom_yaw, dv, dw, dt)
 

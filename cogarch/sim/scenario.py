@@ -360,6 +360,8 @@ def _read_robot(sec: Section, waypoints: dict[str, Pose]) -> tuple[Pose, int, Ro
                                         d.odometry_noise_linear),
         odometry_noise_angular=sec.value("odometry_noise_angular", _non_negative,
                                          d.odometry_noise_angular),
+        odometry_noise_heading=sec.value("odometry_noise_heading", _non_negative,
+                                         d.odometry_noise_heading),
     )
     sec.finish()
     return start, floor, spec

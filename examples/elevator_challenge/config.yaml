@@ -34,3 +34,11 @@ less_helpful:
   riders_anywhere: true          # riders stand where they like in the cab
   late_exit_rate: 0.3            # riders who step out late at their floor
   late_exit_delay: [1.5, 5.0]    # s
+  odometry_noise:                # the base's odometry drifts (docs/scenarios.md: per metre, per radian)
+    linear: 0.02                 # m of distance error after 1 m driven
+    angular: 0.03                # rad of heading error after turning 1 rad
+    heading: 0.02                # rad of heading error after 1 m driven
+  localization: particle_filter  # the robot localises from its laser (perfect: the simulator's pose)
+
+localization:                    # the particle filter's parameters over its defaults (docs/localization.md)
+  particles: 300
