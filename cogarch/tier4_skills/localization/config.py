@@ -15,7 +15,7 @@ _POSITIVE = ("particles", "laser_max_beams", "laser_likelihood_max_dist", "sigma
 #: Parameters that are integers.
 _INTEGER = ("particles", "laser_max_beams", "lost_updates")
 #: Parameters that are shares in [0, 1].
-_SHARES = ("z_hit", "z_rand", "lost_fit", "beam_skip_threshold", "beam_skip_error_threshold")
+_SHARES = ("z_hit", "z_rand", "lost_fit", "lost_drop", "beam_skip_threshold", "beam_skip_error_threshold")
 #: Parameters that are true or false.
 _BOOLEAN = ("do_beamskip",)
 
@@ -54,7 +54,8 @@ class LocalizationConfig:
         initial_cov_aa: variance (rad^2) of the start pose's heading.
         fit_distance: a beam end this close (m) to a wall of the map fits the map.
         lost_fit: the filter is *lost* when fewer than this share of beams fit the map ...
-        lost_updates: ... for this many updates in a row (a kidnapped robot, a wrong floor).
+        lost_updates: ... for this many updates in a row (a kidnapped robot, a wrong floor);
+        lost_drop: ... or when the fit falls below this share of its level so far.
     """
 
     particles: int = 300
@@ -79,6 +80,7 @@ class LocalizationConfig:
     fit_distance: float = 0.2
     lost_fit: float = 0.35
     lost_updates: int = 3
+    lost_drop: float = 0.6
 
     @classmethod
     def from_dict(cls, values: dict[str, Any], file: str | None = None,

@@ -18,6 +18,9 @@ from cogarch.tier4_skills.navigation.occupancy_map import OccupancyMap
 
 #: What the skill can say about its estimate (``status``).
 INITIALISING, TRACKING, LOST = "initialising", "tracking", "lost"
+#: Smoothing of the fit's fast and slow averages per scan (AMCL's recovery_alpha_fast and
+#: _slow play the same part for its weights).
+_FAST, _SLOW = 0.5, 0.05
 
 
 class LocalizationSkill(Component):
@@ -35,7 +38,8 @@ class LocalizationSkill(Component):
     map, the filter switches to that map and starts again around its estimate (the cab
     carried the robot without moving it across the floor plan). A scan that fits the map
     badly for ``lost_updates`` updates makes the status ``lost``, with the reason: the robot
-    was moved without odometry (kidnapped), or it is not on the floor it believes.
+    was moved without odometry (kidnapped), or it is not on the floor it believes; so does a
+    fit that suddenly falls to ``lost_drop`` of its usual level.
 
     Its state is in the graph too: a node named after the skill (type ``localization``)
     with ``status``, ``reason``, ``floor``, ``fit``, ``std_xy`` and ``std_yaw``.
@@ -86,6 +90,9 @@ class LocalizationSkill(Component):
         self._odom_at_update: tuple[float, float, float] | None = None
         self._force_update = True
         self._poor_fits = 0
+        self._fit_fast: float | None = None  # the fit's averages over a few and many scans
+        self._fit_slow: float | None = None
+        self._fit_before_loss = 1.0
         #: (time, floor, status, reason) each time the status or the floor changed.
         self.events: list[tuple[float, int | None, str, str]] = []
 
@@ -101,6 +108,8 @@ class LocalizationSkill(Component):
         self._force_update = True
         self._set_status(INITIALISING, f"started at ({pose[0]:.2f}, {pose[1]:.2f}) on floor "
                          f"{self._floor_text(self.floor)}")
+        if not self._has_map(self.floor):
+            self._set_status(LOST, f"no map of floor {self.floor}")
         self._publish()
 
     def step(self) -> None:
@@ -116,6 +125,8 @@ class LocalizationSkill(Component):
         turned = abs(math.remainder(odom[2] - before[2], 2.0 * math.pi))
         if not (self._force_update or moved >= c.update_min_d or turned >= c.update_min_a):
             return
+        if not self._has_map(self.floor):
+            return  # nothing to match against: the odometry carries the estimate
         robot = self.runtime.robot
         scan = robot.laser_scan() if robot is not None else None
         if scan is None:
@@ -135,20 +146,38 @@ class LocalizationSkill(Component):
         return self.filter.estimate()
 
     def _judge(self, fit: float) -> None:
+        """Lost: the scan fits the map badly for ``lost_updates`` scans, or its fit fell
+        below ``lost_drop`` of what it was (the filter then bends to fit the wrong place
+        partly, so the level alone is not enough; AMCL watches its weights the same way).
+        Found again once the fit is back halfway from the drop to the level before it."""
         c = self.config
+        if self._fit_slow is None or self._fit_fast is None:
+            self._fit_slow = self._fit_fast = fit
+        self._fit_fast += _FAST * (fit - self._fit_fast)
+        self._fit_slow += _SLOW * (fit - self._fit_slow)
         self._poor_fits = self._poor_fits + 1 if fit < c.lost_fit else 0
-        if self._poor_fits >= c.lost_updates:
-            self._set_status(LOST, f"only {fit:.0%} of the scan fits the map of floor "
-                             f"{self._floor_text(self.floor)} ({self._poor_fits} scans in a "
-                             "row): moved without odometry, or not on this floor")
-        elif fit >= c.lost_fit:
-            self._set_status(TRACKING, f"{fit:.0%} of the scan fits the map")
+        where = "the map" if self.floor is None else f"the map of floor {self.floor}"
+        if self.status != LOST:
+            if self._poor_fits >= c.lost_updates:
+                reason = f"only {fit:.0%} of the scan fits {where} ({self._poor_fits} scans in a row)"
+            elif self._fit_fast < c.lost_drop * self._fit_slow:
+                reason = (f"the scan's fit to {where} fell from {self._fit_slow:.0%} to "
+                          f"{self._fit_fast:.0%}")
+            else:
+                self._set_status(TRACKING, f"{fit:.0%} of the scan fits the map")
+                return
+            self._fit_before_loss = self._fit_slow
+            self._set_status(LOST, reason + ": moved without odometry, or not on this floor")
+            return
+        found = max(c.lost_fit, 0.5 * (1.0 + c.lost_drop) * self._fit_before_loss)
+        if self._fit_fast >= found and self._poor_fits == 0:
+            self._set_status(TRACKING, f"{fit:.0%} of the scan fits the map again")
 
     def _change_floor(self, floor: int) -> None:
         assert self.filter is not None
         old_map = self._map(self.floor)
         self.floor = floor
-        if floor not in self.maps and None not in self.maps:
+        if not self._has_map(floor):
             self._set_status(LOST, f"no map of floor {floor}")
             return
         if self._map(floor) is old_map:
@@ -161,6 +190,7 @@ class LocalizationSkill(Component):
         self.filter.initialise(pose)
         self._force_update = True
         self._poor_fits = 0
+        self._fit_fast = self._fit_slow = None
         self._set_status(INITIALISING, f"now on floor {floor}: localising on its map")
 
     def _set_status(self, status: str, reason: str) -> None:
@@ -211,6 +241,9 @@ class LocalizationSkill(Component):
         raise ConfigError("the localisation skill needs a start pose: pass initial_pose= or "
                           "let the graph say where the robot is (a robot_at arc to a waypoint "
                           "with a pose)", key="initial_pose")
+
+    def _has_map(self, floor: int | None) -> bool:
+        return None in self.maps or floor in self.maps
 
     def _map(self, floor: int | None) -> OccupancyMap:
         return self.maps.get(floor, self.maps.get(None, next(iter(self.maps.values()))))
