@@ -216,3 +216,17 @@ def test_the_less_helpful_world_localises_and_the_helpful_one_is_perfect() -> No
     assert (x, y, yaw) == pytest.approx(skill.estimate().pose, abs=0.05)
     runtime, _, _ = build_runtime(config, helpful)
     assert "localization" not in runtime.components
+
+
+@pytest.mark.slow
+def test_a_less_helpful_run_drives_on_the_estimate_and_reports_its_error() -> None:
+    from cogarch.elevator.run import run_challenge
+
+    result = run_challenge(CHALLENGE, seed=1, figures=False, world="less_helpful")
+    loc = result.report["localization"]
+    assert result.success, result.score.reason
+    assert loc["mode"] == "particle_filter" and loc["status"] == "tracking"
+    assert loc["position_error_m"]["mean"] < 0.05 and loc["position_error_m"]["max"] < 0.25
+    assert loc["heading_error_deg"]["mean"] < 2.0
+    # The robot's floor changed with the mission's belief (the same floor plan: no restart).
+    assert any(e["floor"] == 2 for e in loc["events"])
