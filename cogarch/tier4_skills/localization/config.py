@@ -27,8 +27,8 @@ class LocalizationConfig:
     The defaults differ from Nav2's where the simulated TIAGo-like base differs from the
     robots Nav2 is tuned for: ``alpha2``, ``alpha3`` 0.03 and ``alpha1`` 0.01 (Nav2: 0.2)
     cover the less helpful world's odometry drift with a margin of 1.5 to 4 in standard
-    deviation (a wider rotation noise let the heading wander by 5 degrees in the crowded cab,
-    enough for the laser's look at the doors to miss the doorway), ``alpha4`` 0.005 (its
+    deviation (with ``alpha1`` 0.03 the heading wandered by up to 5 degrees while the robot
+    turned in the crowded cab), ``alpha4`` 0.005 (its
     odometry has no distance error from turning on the spot), and ``sigma_hit`` 0.1 m
     (Nav2: 0.2) suits a laser with centimetre noise; docs/localization.md has the figures.
 
