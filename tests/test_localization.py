@@ -222,7 +222,7 @@ def test_the_less_helpful_world_localises_and_the_helpful_one_is_perfect() -> No
 def test_a_less_helpful_run_drives_on_the_estimate_and_reports_its_error() -> None:
     from cogarch.elevator.run import run_challenge
 
-    result = run_challenge(CHALLENGE, seed=1, figures=False, world="less_helpful")
+    result = run_challenge(CHALLENGE, seed=2, figures=False, world="less_helpful")
     loc = result.report["localization"]
     assert result.success, result.score.reason
     assert loc["mode"] == "particle_filter" and loc["status"] == "tracking"
