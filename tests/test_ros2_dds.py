@@ -520,6 +520,11 @@ def test_the_elevator_mission_on_the_served_challenge_stops_at_its_time_limit(tm
     try:
         result = run_challenge_on_robot(challenge, RobotLink(domain_id=d, loopback=True),
                                         out=tmp_path / "mission", time_limit=6.0)
+        # The mission's last command (stand) is on its way when the mission returns: serve
+        # on until it arrives (a robot's base would obey it then too), at most 5 s.
+        give_up = time.monotonic() + 5.0
+        while (world.robot.cmd_v or world.robot.cmd_w) and time.monotonic() < give_up:
+            time.sleep(0.05)
     finally:
         done.set()
         serving.join(timeout=30)
