@@ -19,7 +19,6 @@ from __future__ import annotations
 import json
 import sys
 import time
-import traceback
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, TextIO
@@ -106,7 +105,7 @@ def run_challenge_on_robot(path: str | Path, link: Any, out: str | Path | None =
         ConfigError: bad input files (before the robot is reached).
         RosError: no robot.
     """
-    from cogarch.elevator.run import _json, _mission_failure
+    from cogarch.elevator.run import _json, _mission_failure, drive_mission
     from cogarch.elevator.world import load_config
 
     started = time.perf_counter()
@@ -119,18 +118,13 @@ def run_challenge_on_robot(path: str | Path, link: Any, out: str | Path | None =
     if echo is not None:
         print(f"cogarch run: {config.directory} on a {link.kind.upper()} robot "
               f"({runtime.robot.node.where})", file=echo)
-    failure = None
     ros_session = None
     if ros is not None:
         from cogarch.ros.session import attach
 
         ros_session = attach(runtime, replace(ros, realtime=False))
     try:
-        runtime.activate(machine.name)
-        runtime.run(duration=config.time_limit + 1.0, until=lambda: machine.finished)
-    except Exception as exc:  # noqa: BLE001 - a crash is a failed run with its reason
-        failure = "the run crashed: " + "".join(
-            traceback.format_exception_only(type(exc), exc)).strip()
+        failure = drive_mission(runtime, machine, config)
     finally:
         ros_summary = ros_session.close() if ros_session is not None else None
         runtime.robot.send_velocity(0.0, 0.0)  # leave the robot standing

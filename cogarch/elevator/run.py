@@ -364,18 +364,13 @@ def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None
     if echo is not None:
         print(f"cogarch run: {config.directory} seed {seed}, {sworld.world.replace('_', ' ')} world"
               + (f", faults {', '.join(sworld.faults)}" if sworld.faults else ""), file=echo)
-    failure: str | None = None
     ros_session = None
     if ros is not None:  # before the run: a bag that cannot be written is bad input
         from cogarch.ros.session import attach
 
         ros_session = attach(runtime, ros)
     try:
-        runtime.activate(machine.name)
-        runtime.run(duration=config.time_limit + 1.0, until=lambda: machine.finished)
-    except Exception as exc:  # noqa: BLE001 - a crash is a failed run with its reason
-        failure = "the run crashed: " + "".join(
-            traceback.format_exception_only(type(exc), exc)).strip()
+        failure = drive_mission(runtime, machine, config)
     finally:
         if split_run is not None:
             split_run.close()
@@ -402,6 +397,19 @@ def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None
         print(f"sim time {report['sim_time_s']:.1f} s, wall time {report['wall_time_s']:.1f} s"
               + (f"; report in {out}" if out else ""), file=echo, flush=True)
     return result
+
+
+def drive_mission(runtime: Any, machine: Any, config: ChallengeConfig) -> str | None:
+    """Run the mission until it finishes or its time limit (plus a second) is up; a crash is
+    a failed run with its reason (returned), never a traceback. In one process and on a
+    robot alike; the caller closes what it opened."""
+    try:
+        runtime.activate(machine.name)
+        runtime.run(duration=config.time_limit + 1.0, until=lambda: machine.finished)
+    except Exception as exc:  # noqa: BLE001 - a crash is a failed run with its reason
+        return "the run crashed: " + "".join(
+            traceback.format_exception_only(type(exc), exc)).strip()
+    return None
 
 
 def _mission_failure(runtime: Any, machine: Any, config: ChallengeConfig) -> str | None:
