@@ -517,6 +517,16 @@ def _one_setting(tls_dir: str | None, quick: bool) -> dict[str, Any]:
     return report
 
 
+def _replicated(r: dict, phase: str, started_ns: int) -> tuple[int, float, float]:
+    """A burst phase's updates the replica applied, their rate from ``started_ns`` to the
+    last one, and the replica's CPU per update (us) between its first and last."""
+    count = r["counts"].get(phase, 0)
+    last = r["last_ns"].get(phase, started_ns)
+    rate = count / max(1e-9, (last - started_ns) / 1e9)
+    first, last_cpu = r["cpu"].get(phase, [0.0, 0.0])
+    return count, rate, (last_cpu - first) / max(1, count - 1) * 1e6
+
+
 def _quantile(values: list[int], q: float) -> float:
     ordered = sorted(values)
     return ordered[min(len(ordered) - 1, int(q * len(ordered)))] / 1e6
@@ -710,13 +720,9 @@ def run(quick: bool = False) -> list[dict]:
                          f"{sustained} of {r['sustained_n']} applied one by one; latency "
                          f"median {_quantile(r['latencies_ns'].get('sustained', [0]), 0.5):.3f}"
                          f" ms; {r['snapshots'] - 1} resync(s) in the whole run"})
-        burst = r["counts"].get("burst", 0)
-        last = r["last_ns"].get("burst", r["started_ns"])
-        rate = burst / max(1e-9, (last - r["started_ns"]) / 1e9)
+        burst, rate, replica_us = _replicated(r, "burst", r["started_ns"])
         publish_rate = r["burst_n"] / ((r["published_ns"] - r["started_ns"]) / 1e9)
         owner_us = r["owner_cpu"] / r["burst_n"] * 1e6
-        first, last_cpu = r["cpu"].get("burst", [0.0, 0.0])
-        replica_us = (last_cpu - first) / max(1, burst - 1) * 1e6
         rows.append({
             "benchmark": f"graph updates replicated per second (burst of 20,000), {label}",
             "measured": rate, "unit": "updates/s", "target": ">= 20000 updates/s",
@@ -731,12 +737,8 @@ def run(quick: bool = False) -> list[dict]:
         rows[-1]["reference"] += (f"; raw zenoh puts of {r['size']} B: {raw_rate:.0f}/s received "
                                   f"({raw_count} of {r['burst_n']}), owner CPU {raw_us:.0f} us"
                                   f" per put")
-        batched = r["counts"].get("batched", 0)
-        b_last = r["last_ns"].get("batched", r["batched_ns"])
-        b_rate = batched / max(1e-9, (b_last - r["batched_ns"]) / 1e9)
+        batched, b_rate, b_replica_us = _replicated(r, "batched", r["batched_ns"])
         b_owner_us = r["batched_owner_cpu"] / r["burst_n"] * 1e6
-        b_first, b_last_cpu = r["cpu"].get("batched", [0.0, 0.0])
-        b_replica_us = (b_last_cpu - b_first) / max(1, batched - 1) * 1e6
         rows.append({
             "benchmark": f"graph updates replicated per second, ticks of {TICK} as one message "
                          f"(burst of 20,000), {label}",
