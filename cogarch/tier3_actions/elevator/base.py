@@ -450,16 +450,26 @@ class ElevatorAction(ActionComponent):
         self.kb.remove_fact(tuple(fact))
 
     # ------------------------------------------------------------------ driving
-    def drive_towards(self, target: Point, speed: float, tolerance: float = 0.08) -> bool:
-        """One step of a straight-line approach; True (and stopped) once within ``tolerance``."""
+    def drive_towards(self, target: Point, speed: float, tolerance: float = 0.08,
+                      through: bool = False) -> bool:
+        """One step of a straight-line approach; True once within ``tolerance`` (and
+        stopped there, unless ``through``).
+
+        ``through``: the target is a point on the way (in the doorway), not a place to stop
+        at: no slowing down for it. Slowing to a halt at each of the doorway's route points
+        kept the robot in the doorway twice as long as driving through it, long enough for
+        someone walking in behind it to be held up there (a door-blocking episode)."""
         x, y, yaw = self.pose()
         d = math.hypot(target[0] - x, target[1] - y)
         if d <= tolerance:
-            stop(self.runtime)
+            if not through:
+                stop(self.runtime)
             return True
         error = heading_error((x, y, yaw), target)
         angular = max(-1.0, min(1.0, 2.0 * error))
         linear = speed * max(0.0, math.cos(error)) ** 4 if abs(error) < 0.6 else 0.0
-        self.runtime.robot.send_velocity(min(linear, 0.6 * d + 0.05), angular)
+        if not through:
+            linear = min(linear, 0.6 * d + 0.05)
+        self.runtime.robot.send_velocity(linear, angular)
         return False
 

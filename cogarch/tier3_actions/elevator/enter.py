@@ -167,7 +167,8 @@ class EnterElevatorAction(ElevatorAction):
                 return
             self.block.clear()
             self._following_since = None
-            if self.drive_towards(self.route[0], self.speed, tolerance=0.12):
+            if self.drive_towards(self.route[0], self.speed, tolerance=0.12,
+                                  through=len(self.route) > 1):
                 self.route.pop(0)
                 if len(self.route) == 1:
                     # In the doorway: the riders are in view now; a spot clear of them.

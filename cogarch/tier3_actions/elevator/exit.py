@@ -117,7 +117,8 @@ class ExitElevatorAction(ElevatorAction):
                                           "get out.", blockers)
             return
         self.block.clear()
-        if self.drive_towards(self.route[0], self.speed, tolerance=0.15):
+        if self.drive_towards(self.route[0], self.speed, tolerance=0.15,
+                              through=len(self.route) > 1):
             self.route.pop(0)
             if not self.route:
                 self.succeed()
