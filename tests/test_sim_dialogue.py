@@ -83,6 +83,41 @@ def test_someone_waiting_outside_calls_the_elevator_to_their_floor() -> None:
     assert w.elevator.floor == 1 and w.elevator.door_open_on(1)
 
 
+def test_someone_out_of_reach_walks_to_the_buttons_presses_stands_by_and_goes_back() -> None:
+    """Asked from a few metres off, a willing person walks over (they do not answer "I can't
+    reach them"), presses, stands by the buttons until the cab has come and left (so that a
+    robot alone in the cab can still ask for its floor), then goes back where they stood."""
+    w = world("  - {id: ann, position: [6.0, 4.5], mood: positive, floor: 1}")
+    w.robot.teleport(4.5, 3.5, 0.0, floor=1)
+    w.say("Could you call the elevator, please?")
+    run(w, 1.1)
+    assert w.heard()[0].text == "Sure, I'll go and press it."
+    assert w.elevator is not None and w.elevator.presses == []
+    run(w, 6.0)  # ~3.3 m at a walking pace
+    assert w.elevator.presses and w.elevator.presses[0][1:] == (1, "ann")
+    ann = w.person("ann")
+    assert ann.y < 3.0 and abs(ann.x - 2.0) < 1.5  # by the door
+    run(w, 8.0)  # the cab comes up from floor 0 and opens
+    assert w.elevator.floor == 1 and w.elevator.door_open_on(1)
+    w.robot.teleport(2.0, 1.0, 1.571, floor=1)  # the robot gets in, alone
+    w.say("Could you press the button for floor 2, please?")
+    run(w, 1.1)
+    assert w.heard()[0].text == "Sure, I pressed the button for floor 2."
+    run(w, 45.0)  # the doors close, the cab leaves with the robot: ann goes back
+    assert w.robot.floor == 2
+    assert abs(ann.x - 6.0) < 0.3 and abs(ann.y - 4.5) < 0.3
+
+
+def test_someone_walking_by_out_of_reach_does_not_go_to_the_buttons() -> None:
+    w = world("  - {id: bob, position: [5.0, 4.5], waypoints: [[7.5, 4.5], [5.0, 4.5]], mood: positive}")
+    w.robot.teleport(5.5, 3.5, 0.0)
+    w.say("Could you call the elevator, please?")
+    run(w, 1.1)
+    assert w.heard()[0].text == "Sorry, I can't reach the buttons from here."
+    run(w, 5.0)
+    assert w.elevator is not None and w.elevator.presses == []
+
+
 def test_a_person_who_refuses_does_not_press() -> None:
     w = world("  - {id: bob, position: [1.0, 1.0], mood: negative, compliance: 0.0}")
     w.say("Please press floor 1", to="bob")

@@ -20,6 +20,25 @@ _ONE_ANSWER = ("call_elevator", "press_button", "ask_floor", "make_way")
 #: How far (m) someone may stand from the cab door and still reach the buttons.
 BUTTON_REACH = 1.5
 
+#: Seconds someone who went to press the buttons for the robot keeps trying to get there.
+ERRAND_PATIENCE = 20.0
+#: Seconds they then stand by the buttons, at most, for the cab to come and leave again.
+STAND_BY = 90.0
+
+
+@dataclass
+class _Errand:
+    """Someone who agreed to press a button out of their reach: walking to it (``spot``), to
+    press ``floor`` there, stand by and walk back ``home``."""
+
+    person: str
+    floor: int
+    spot: tuple[float, float]
+    home: tuple[float, float]
+    since: float
+    pressed_at: float | None = None
+    cab_came: bool = False  # the cab opened on their floor since they pressed
+
 
 @dataclass
 class _PendingReply:
@@ -42,6 +61,7 @@ class Conversation:
         self.hearing_range = hearing_range
         self.transcript: list[Utterance] = []  # everything said by anyone, in order
         self._pending: list[_PendingReply] = []
+        self._errands: list[_Errand] = []
         self._heard: list[Utterance] = []
         self._called_attention: set[str] = set()
         self._floor_belief: dict[tuple[str, int], int | None] = {}  # (person, true floor)
@@ -155,9 +175,86 @@ class Conversation:
         if not complies:
             return self._say(behaviour, "refuse"), None
         elevator = world.elevator
-        if elevator is None or floor not in elevator.floors or not self._reaches_buttons(person):
+        if elevator is None or floor not in elevator.floors:
             return self._say(behaviour, "press_button.out_of_reach"), None
-        return self._say(behaviour, reply, floor=floor), lambda: world.press_elevator(floor, person.id)
+        if not self._reaches_buttons(person):
+            # Someone standing a few metres off walks over, as people do; someone walking
+            # somewhere of their own (or riding) does not.
+            spot = self._button_spot(person)
+            if spot is None:
+                return self._say(behaviour, "press_button.out_of_reach"), None
+            going = [e.home for e in self._errands if e.person == person.id]
+            home = going[0] if going else person.anchor or (person.x, person.y)
+            return self._say(behaviour, "press_button.walk"), \
+                lambda: self._go_press(person, floor, spot, home)
+        return self._say(behaviour, reply, floor=floor), lambda: self._press_now(person, floor)
+
+    def _press_now(self, person: SimPerson, floor: int) -> None:
+        self.world.press_elevator(floor, person.id)
+        for errand in self._errands:  # pressed again by the buttons: they stand by anew
+            if errand.person == person.id and errand.pressed_at is not None:
+                errand.pressed_at, errand.cab_came = self.world.time, False
+
+    def _button_spot(self, person: SimPerson) -> tuple[float, float] | None:
+        """Where a person standing in the hall goes to reach the buttons: beside the cab
+        door (where hall buttons are), on their side of it, a step out into the hall; None
+        for anyone not standing in the hall (walking, in the cab)."""
+        elevator = self.world.elevator
+        assert elevator is not None
+        if person.behaviour != "static" or elevator.inside(person.x, person.y):
+            return None
+        x1, y1, x2, y2 = elevator.door.segment
+        cx, cy = elevator.door.centre
+        width = math.hypot(x2 - x1, y2 - y1)
+        if width <= 1e-6:
+            return None
+        tx, ty = (x2 - x1) / width, (y2 - y1) / width
+        xmin, ymin, xmax, ymax = elevator.cab
+        nx, ny = cx - 0.5 * (xmin + xmax), cy - 0.5 * (ymin + ymax)  # out of the cab
+        norm = math.hypot(nx, ny) or 1.0
+        nx, ny = nx / norm, ny / norm
+        side = 1.0 if (person.x - cx) * tx + (person.y - cy) * ty >= 0 else -1.0
+        beside = 0.5 * width + 0.5
+        return (cx + side * beside * tx + 0.3 * nx, cy + side * beside * ty + 0.3 * ny)
+
+    def _go_press(self, person: SimPerson, floor: int, spot: tuple[float, float],
+                  home: tuple[float, float]) -> None:
+        self._errands = [e for e in self._errands if e.person != person.id]  # asked anew
+        self._errands.append(_Errand(person.id, floor, spot, home, self.world.time))
+        self.world.move_person_to(person.id, spot)
+
+    def _run_errands(self) -> None:
+        """People who went to press a button for the robot: they press once within reach,
+        then stand by the buttons until the cab has come and left again (the robot, alone
+        in the cab, may ask for its floor too) or ``STAND_BY`` s have passed, and go back
+        where they stood. An errand someone else changed (the person was sent elsewhere) is
+        over."""
+        world = self.world
+        elevator = world.elevator
+        kept = []
+        for errand in self._errands:
+            person = world.people_by_id.get(errand.person)
+            if person is None or person.behaviour != "static" or person.anchor != errand.spot:
+                continue
+            if errand.pressed_at is None:
+                if world.time - errand.since > ERRAND_PATIENCE:
+                    world.move_person_to(person.id, errand.home)
+                    continue
+                if math.hypot(person.x - errand.spot[0], person.y - errand.spot[1]) <= 0.3 \
+                        or self._reaches_buttons(person):
+                    world.press_elevator(errand.floor, person.id)
+                    errand.pressed_at = world.time
+            else:
+                assert elevator is not None
+                if not elevator.moving and elevator.floor == person.floor and \
+                        elevator.door.is_open:
+                    errand.cab_came = True
+                if (errand.cab_came and elevator.moving) or \
+                        world.time - errand.pressed_at > STAND_BY:
+                    world.move_person_to(person.id, errand.home)
+                    continue
+            kept.append(errand)
+        self._errands = kept
 
     def _say(self, behaviour: Any, key: str, **values: object) -> str:
         return behaviour.reply(key, getattr(self, "_words", 0.0), **values)
@@ -211,6 +308,8 @@ class Conversation:
                 self._pending = [r for r in self._pending if r.due > now + 1e-9]
                 for reply in due:
                     self._deliver(reply)
+        if self._errands:
+            self._run_errands()
         robot = world.robot
         for person in world.people:
             behaviour = person.dialogue

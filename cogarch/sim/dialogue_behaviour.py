@@ -22,6 +22,7 @@ DEFAULT_REPLIES = {
     "press_button": "Sure, I pressed the button for floor {floor}.",
     "press_button.no_floor": "Which floor do you want?",
     "press_button.out_of_reach": "Sorry, I can't reach the buttons from here.",
+    "press_button.walk": "Sure, I'll go and press it.",
     "call_elevator": "Sure, I called the elevator.",
     "make_way": "Sure, go ahead.",
     "farewell": "Goodbye!",

@@ -42,6 +42,8 @@ press_button:
 press_button.no_floor: ["Which floor do you want?", "Sure, which floor?", "Where to?"]
 press_button.out_of_reach: ["Sorry, I can't reach the buttons from here.",
                             "I can't reach them, sorry.", "Sorry, the buttons are too far."]
+press_button.walk: ["Sure, I'll go and press it.", "Okay, one moment, I'll press it.",
+                    "No problem, I'll go and press it."]
 call_elevator:
   - "Sure, I called the elevator."
   - "No problem, it's on its way."
