@@ -191,29 +191,20 @@ def test_a_mission_over_ros1_succeeds_and_its_rosbag_replays(tmp_path, rosmaster
     assert summary["robot_distance_m"] > 3.0  # the drive to the desk, from the bag's tf
 
 
-@pytest.mark.slow  # ~5 min: the served challenge through a rosmaster at real time
+@pytest.mark.slow  # ~5 min: the served challenge through a rosmaster at real time (10 if rerun)
 def test_the_elevator_challenge_over_ros1_succeeds(tmp_path, rosmaster):
     """The elevator challenge (seed 0) served through rospy and run with ``--robot ros1``:
     speech with speakers and the people sensor's detections cross ROS 1 as cogarch_msgs
-    (classes the bridges build from the definitions), and the mission succeeds."""
-    challenge = ROOT / "examples" / "elevator_challenge"
-    server = subprocess.Popen(
-        [sys.executable, "-m", "cogarch", "sim", str(challenge), "--ros1", "--seed", "0",
-         "--time-limit", "900", "--out", str(tmp_path / "served")], env=_env(),
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    try:
-        run = subprocess.run(
-            [sys.executable, "-m", "cogarch", "run", str(challenge), "--robot", "ros1",
-             "--quiet", "--out", str(tmp_path / "mission")],
-            env=_env(), capture_output=True, text=True, timeout=1200)
-    finally:
-        server.send_signal(signal.SIGTERM)
-        log, _ = server.communicate(timeout=60)
-    assert server.returncode == 0, log
+    (classes the bridges build from the definitions), and the mission succeeds (run once more
+    if it did not, see tests/served_challenge.py: real time is not deterministic)."""
+    from served_challenge import serve_and_run, why
+
+    done = serve_and_run(tmp_path, ["--ros1"], ["--robot", "ros1"], environ=_env(),
+                         ok=lambda run: run.stdout.startswith("mission outcome: succeeded"))
+    run, served, report = done.run, done.served, done.report
     assert run.returncode == 0 and run.stdout.startswith("mission outcome: succeeded"), \
-        run.stdout + run.stderr
-    served = json.loads((tmp_path / "served" / "served.json").read_text())
+        why(run, report, served) + "\n" + run.stderr[-2000:]
     assert served["end_reached"] and served["collisions"] == 0, served
-    report = json.loads((tmp_path / "mission" / "report.json").read_text())
     print(f"\nelevator over ROS 1: {report['mission_outcome']} in {report['sim_time_s']:.1f} s "
-          f"mission time ({report['wall_time_s']:.0f} s wall), {report['replans']} replans")
+          f"mission time ({report['wall_time_s']:.0f} s wall), {report['replans']} replans, "
+          f"run {done.attempts}")

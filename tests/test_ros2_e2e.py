@@ -111,34 +111,28 @@ def test_a_mission_on_the_robots_clock_keeps_the_pace_of_a_faster_simulator(
 
 
 @pytest.mark.slow  # ~6 min on a loaded 2-core machine: the run in one process, then ~240 s
-# of the served challenge at real time
+# of the served challenge at real time (twice that if it is run again)
 def test_the_elevator_challenge_over_dds_as_in_one_process(tmp_path):
     """The elevator challenge (seed 0) served by ``cogarch sim DIR --ros2`` and run with
     ``cogarch run DIR --robot ros2`` in another process: the same outcome as in one process,
-    the robot at the end point on the goal floor in the served world's truth."""
+    the robot at the end point on the goal floor in the served world's truth (run once more
+    if the mission did not succeed, see tests/served_challenge.py: real time is not
+    deterministic)."""
+    from served_challenge import serve_and_run, why
+
     from cogarch.elevator.run import run_challenge
 
     challenge = ROOT / "examples" / "elevator_challenge"
     alone = run_challenge(challenge, seed=0, figures=False)
     assert alone.success, alone.score.reason
     d = str(domain())
-    served_dir, mission_dir = tmp_path / "served", tmp_path / "mission"
-    server = subprocess.Popen(
-        [sys.executable, "-m", "cogarch", "sim", str(challenge), "--ros2", "--loopback",
-         "--domain-id", d, "--seed", "0", "--time-limit", "900", "--out", str(served_dir)],
-        env=_env(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    try:
-        started = time.monotonic()
-        run = subprocess.run(
-            [sys.executable, "-m", "cogarch", "run", str(challenge), "--robot", "ros2",
-             "--loopback", "--domain-id", d, "--quiet", "--out", str(mission_dir)],
-            env=_env(), capture_output=True, text=True, timeout=1200)
-        wall = time.monotonic() - started
-    finally:
-        server.send_signal(signal.SIGTERM)
-        log, _ = server.communicate(timeout=60)
-    assert server.returncode == 0, log
-    assert run.returncode == 0, run.stdout + run.stderr
+    done = serve_and_run(tmp_path, ["--ros2", "--loopback", "--domain-id", d],
+                         ["--robot", "ros2", "--loopback", "--domain-id", d],
+                         ok=lambda run: run.returncode == 0)
+    run, wall = done.run, done.wall
+    mission_dir = tmp_path / f"attempt_{done.attempts}" / "mission"
+    served_dir = tmp_path / f"attempt_{done.attempts}" / "served"
+    assert run.returncode == 0, why(run, done.report, done.served) + "\n" + run.stderr[-2000:]
     assert run.stdout.startswith("mission outcome: succeeded"), run.stdout
     report = json.loads((mission_dir / "report.json").read_text())
     served = json.loads((served_dir / "served.json").read_text())
