@@ -15,6 +15,7 @@ from cogarch.tier4_skills.navigation.costmap import (
     INSCRIBED_INFLATED_OBSTACLE,
     LETHAL_OBSTACLE,
     NO_INFORMATION,
+    Bounds,
     Costmap2D,
     LayeredCostmap,
 )
@@ -266,3 +267,76 @@ def test_belief_level_is_a_parameter() -> None:
         Person("a", 0.0, 0.0, mood="positive", mood_probabilities=unsure)) == 0.6
     with pytest.raises(ConfigError, match="belief_level"):
         SocialLayer(belief_level=0.0)
+
+
+def _stamped_person_by_person(layer: SocialLayer, master: Costmap2D, window) -> tuple:
+    """What the layer must write: each person's kernel maxed into the window with
+    np.maximum, and the keep-out record taken by comparing the window before and after
+    (the layer's first implementation; its compiled pass must give the same bytes)."""
+    grid, res = master.grid.copy(), master.resolution
+    before = grid[window.slices].copy()
+    for person, key in zip(layer.people, layer._keys(layer.people, res)):
+        kernel, centre_row, centre_col = layer._kernel(key)
+        col = math.floor((person.x - master.origin_x) / res) - centre_col
+        row = math.floor((person.y - master.origin_y) / res) - centre_row
+        r0, r1 = max(window.row0, row), min(window.row1, row + kernel.shape[0])
+        c0, c1 = max(window.col0, col), min(window.col1, col + kernel.shape[1])
+        if r0 < r1 and c0 < c1:
+            target = grid[r0:r1, c0:c1]
+            np.maximum(target, kernel[r0 - row:r1 - row, c0 - col:c1 - col], out=target)
+    raised = (grid[window.slices] >= INSCRIBED_INFLATED_OBSTACLE) \
+        & (before < INSCRIBED_INFLATED_OBSTACLE)
+    return grid, raised, before[raised]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_compiled_pass_writes_what_stamping_each_person_writes(seed) -> None:
+    """Same grid and keep-out record, byte for byte, for moods and mood beliefs, still and
+    walking people (any speed and heading), people on the map's edge and off it, windows of
+    part of the map, costs already there (lethal, unknown), other resolutions and robots,
+    and people changing from one update to the next."""
+    from cogarch.tier4_skills.navigation.costmap import CellWindow
+
+    rng = np.random.default_rng(seed)
+    beliefs = [None, (("negative", 0.40), ("neutral", 0.05), ("positive", 0.55)),
+               (("negative", 0.02), ("neutral", 0.03), ("positive", 0.95))]
+    moods = ["positive", "neutral", "negative", "bored"]
+    compared = 0
+    for _ in range(12):
+        size, res = int(rng.choice([60, 200])), float(rng.choice([0.025, 0.05, 0.1]))
+        layer = SocialLayer(factor=float(rng.choice([0.0, 5.0, 5.0])))
+        costmap = LayeredCostmap(Costmap2D(size, size, res, -size * res / 2 + rng.uniform(-1, 1),
+                                           -size * res / 2 + rng.uniform(-1, 1)),
+                                 robot_radius=float(rng.choice([0.0, 0.22, 0.27])))
+        costmap.add_layer(layer)
+        master = costmap.master
+        for _ in range(3):
+            reach = size * res / 2 + 2.0  # some people are off the map
+            people = []
+            for i in range(int(rng.integers(0, 25))):
+                speed = float(rng.choice([0.0, 0.05, rng.uniform(0.1, 2.0)]))
+                heading = rng.uniform(-math.pi, math.pi)
+                people.append(Person(f"p{i}", float(rng.uniform(-reach, reach)),
+                                     float(rng.uniform(-reach, reach)),
+                                     vx=speed * math.cos(heading), vy=speed * math.sin(heading),
+                                     mood=moods[rng.integers(len(moods))],
+                                     mood_probabilities=beliefs[rng.integers(len(beliefs))]))
+            if rng.random() < 0.5:
+                r0, c0 = (int(v) for v in rng.integers(0, size, 2))
+                window = CellWindow(r0, int(rng.integers(r0 + 1, size + 1)), c0,
+                                    int(rng.integers(c0 + 1, size + 1)))
+            else:
+                window = master.full_window()
+            master.grid[...] = rng.choice(np.array([0, 0, 0, 40, 120, 253, 254, 255],
+                                                   dtype=np.uint8), size=(size, size))
+            layer.set_people(people)
+            layer.update_bounds(0.0, 0.0, 0.0, Bounds())
+            expected_grid, expected_raised, expected_below = \
+                _stamped_person_by_person(layer, master, window)
+            layer.update_costs(master, window)
+            record = layer.keep_out
+            assert np.array_equal(master.grid, expected_grid)
+            assert np.array_equal(record.mask[window.slices], expected_raised)
+            assert np.array_equal(record.below[window.slices][expected_raised], expected_below)
+            compared += 1
+    assert compared == 36

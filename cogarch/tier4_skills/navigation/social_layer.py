@@ -30,18 +30,27 @@ A person's radius is their mood's, or, when the people tracker has a mood *belie
 of it: the largest radius among the moods they may well be in (``belief_level``), so an unsure
 reading never shrinks a zone. The covariance follows the radius exactly as it follows a mood.
 
-Speed: each update stamps every person's cached kernel into the grid in one compiled pass
-(:func:`_stamp_all`), and the cells the bodies make non-enterable are recorded there too, so
-nothing walks the whole window in Python. See docs/social_layer.md.
+Speed: a change of the people costs one Python pass over them (their position, velocity and
+radius slot, packed into one array); one compiled call (:func:`_assign`) finds every person's
+kernel and the area they cover, and one more (:func:`_stamp_all`) maxes the kernels into the
+grid with 8-32 byte vector operations and records the cells the bodies make non-enterable, so
+nothing walks the whole window in Python. The bytes written are those of stamping each
+person's kernel with np.maximum (tests/test_social_layer.py checks it). See
+docs/social_layer.md.
 """
 
 from __future__ import annotations
 
 import math
+import struct
 from collections import OrderedDict
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
+from typing import Any
 
 import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
 
 from cogarch.errors import ConfigError
 from cogarch.kernels import njit
@@ -122,10 +131,12 @@ class SocialLayer(PeopleLayer):
         self.factor = float(factor)
         self.belief_level = float(belief_level)
         self._stamps: OrderedDict[tuple, tuple[np.ndarray, int, int]] = OrderedDict()
-        self._bank = _KernelBank()
+        self._bank = _KernelBank(0.0)
         self._prepared: tuple | None = None  # (people, resolution) the arrays below are for
-        self._kernel_of = np.zeros(0, dtype=np.int64)
-        self._cells = np.zeros((0, 2), dtype=np.float64)  # person x, y
+        self._kernel_of = np.zeros(0, dtype=np.int64)   # per person: their kernel in the bank
+        self._codes = np.zeros(0, dtype=np.int64)       # and its code (see _KernelBank)
+        self._state = np.zeros((0, 5), dtype=np.float64)  # per person: x, y, vx, vy, slot
+        self._area = Bounds()
         self._radius_settings: tuple | None = None   # what ``_radii`` was worked out with
         self._radii: dict[tuple, float] = {}
 
@@ -290,7 +301,7 @@ class SocialLayer(PeopleLayer):
     def initialize(self, costmap) -> None:  # type: ignore[no-untyped-def]
         super().initialize(costmap)
         self._stamps.clear()  # the collision radius comes from the costmap's robot
-        self._bank = _KernelBank()
+        self._bank = _KernelBank(0.0)
         self._prepared = None
 
     # ---------------------------------------------------------------- layer protocol
@@ -310,39 +321,48 @@ class SocialLayer(PeopleLayer):
         if self._prepared is not None and self._prepared[0] is self.people \
                 and self._prepared[1] == resolution:
             return
-        bank = self._bank
-        if len(bank) > _CACHE_SIZE:  # walkers of ever new headings: start afresh
-            self._bank = bank = _KernelBank()
-        people = self.people
-        table, default = self.personal_zone_radius, self.personal_zone_radius[DEFAULT_MOOD]
-        # One pass over the people in Python (this runs on every change of them); the
-        # kernel keys are worked out for all of them at once, compiled.
-        flat: list[float] = []
-        extend = flat.extend  # a flat list: numpy reads it ~3x faster than tuples
-        for p in people:
-            extend((p.x, p.y, p.vx, p.vy, round(self.zone_radius(p), 6)
-                    if p.mood_probabilities else table.get(p.mood, default)))
-        state = np.array(flat, dtype=np.float64).reshape(-1, 5)
-        codes = _codes(state, STILL_SPEED, self.factor, _SPEED_BIN, _HEADING_BINS).tolist()
-        radii = state[:, 4].tolist()
         res = float(resolution)
-        index = bank.index
-        kernel_of = []
-        for radius, code in zip(radii, codes):
-            k = index.get((radius, res, code))
-            if k is None:
-                key = (radius, res) if code < 0 else \
-                    (radius, res, code // _HEADING_BINS, code % _HEADING_BINS)
-                k = bank.add((radius, res, code), *self._kernel(key))
-            kernel_of.append(k)
-        k = self._kernel_of = np.array(kernel_of, dtype=np.int64)
-        cells = self._cells = np.ascontiguousarray(state[:, :2])
-        self._area = Bounds()
-        if len(k):
-            # The kernels' own extents, in metres: every cell they may write, with one cell
-            # to spare for where in its cell the person stands.
-            self._area.include(*_extent(cells, k, bank.centre_row, bank.centre_col,
-                                        bank.height, bank.width, res))
+        bank = self._bank
+        if len(bank) > _CACHE_SIZE or bank.resolution != res:
+            # Walkers of ever new headings, or another grid: start afresh.
+            self._bank = bank = _KernelBank(res)
+        people = self.people
+        # The one pass over the people in Python (this runs on every change of them): a
+        # flat list of x, y, vx, vy and the bank's slot for the person's radius, packed
+        # with struct (2.5x faster than np.array of the list, measured). Everything else
+        # is compiled.
+        slot_of_mood = bank.slots_of_moods(self.personal_zone_radius)
+        default = slot_of_mood[DEFAULT_MOOD]
+        flat: list[float] = []
+        extend = flat.extend
+        for p in people:
+            if p.mood_probabilities:
+                slot = bank.slot(round(self.zone_radius(p), 6))
+            else:
+                slot = slot_of_mood.get(p.mood, default)
+            extend((p.x, p.y, p.vx, p.vy, slot))
+        n = len(people)
+        state = self._state = np.frombuffer(_packer(5 * n)(*flat)).reshape(n, 5)
+        kernel_of, codes = self._kernel_of, self._codes
+        if kernel_of.shape[0] != n:
+            kernel_of = self._kernel_of = np.empty(n, dtype=np.int64)
+            codes = self._codes = np.empty(n, dtype=np.int64)
+        misses, *extent = _assign(state, STILL_SPEED, self.factor, _SPEED_BIN, _HEADING_BINS,
+                                  bank.keys, bank.kernel_at, bank.meta, res, kernel_of, codes)
+        if misses:  # kernels not made yet: make them, then the extent over everyone
+            for j in np.flatnonzero(kernel_of < 0).tolist():
+                slot, code = int(state[j, 4]), int(codes[j])
+                radius = bank.radius_of_slot[slot]
+                k = bank.index.get((radius, code))
+                if k is None:
+                    key = (radius, res) if code < 0 else \
+                        (radius, res, code // _HEADING_BINS, code % _HEADING_BINS)
+                    k = bank.add((radius, code), slot, *self._kernel(key))
+                kernel_of[j] = k
+            extent = list(_extent(state, kernel_of, bank.meta, res))
+        # The kernels' own extents, in metres: every cell they may write, with one cell to
+        # spare for where in its cell the person stands.
+        self._area = Bounds(*extent) if n else Bounds()
         self._prepared = (self.people, resolution)
 
     def update_bounds(self, robot_x: float, robot_y: float, robot_yaw: float,
@@ -367,61 +387,101 @@ class SocialLayer(PeopleLayer):
         # np.maximum semantics (Nav2's max rule here): the kernel never holds NO_INFORMATION,
         # and an unknown master cell (255) stays unknown, as in Lu & Smart's layer.
         _stamp_all(master.grid, record.below, record.mask, window.row0, window.row1,
-                   window.col0, window.col1, self._cells, master.origin_x, master.origin_y,
-                   master.resolution, self._kernel_of, bank.data, bank.offset, bank.width,
-                   bank.centre_row, bank.centre_col, bank.spans, bank.span_offset, bank.body)
+                   window.col0, window.col1, self._state, master.origin_x, master.origin_y,
+                   master.resolution, self._kernel_of, bank.data, bank.meta, bank.spans)
+
+
+def _packer(count: int) -> Callable[..., bytes]:
+    """struct's packing of ``count`` doubles (made once per count)."""
+    pack = _PACKERS.get(count)
+    if pack is None:
+        pack = _PACKERS[count] = struct.Struct(f"={count}d").pack
+    return pack
+
+
+_PACKERS: dict[int, Callable[..., bytes]] = {}
 
 
 class _KernelBank:
-    """Every kernel in one flat array, for one compiled pass over all people.
+    """Every kernel of one grid resolution in one flat array, for one compiled pass over all
+    people.
 
-    Per kernel: its offset in ``data``, width, centre cell, the rows and columns holding body
-    cells (>= INSCRIBED) and, per row, the span of columns written (a kernel is an egg, not
-    its bounding box: about a quarter of the box is zero).
+    Per kernel (a row of ``meta``): its offset in ``data``, width, centre cell, height, the
+    rows holding body cells (>= INSCRIBED), and where its rows start in ``spans``, which
+    holds per kernel row the span of columns written (a kernel is an egg, not its bounding
+    box: about a quarter of the box is zero) and the span of body columns (the body is a
+    disk, so its cells in a row are one span).
+
+    A kernel is found by the slot of its radius (a small integer per distinct radius) and
+    its code (speed bin * heading bins + heading bin for a walker, -1 for someone standing):
+    ``keys`` holds ``slot * 2**40 + code + 1`` sorted, ``kernel_at`` the kernel of each, so
+    that the compiled :func:`_assign` looks everyone up in one call.
     """
 
-    def __init__(self) -> None:
-        self.index: dict[tuple, int] = {}
+    def __init__(self, resolution: float) -> None:
+        self.resolution = resolution
+        self.index: dict[tuple, int] = {}          # (radius, code) -> kernel
+        self.slot_of_radius: dict[float, int] = {}
+        self.radius_of_slot: list[float] = []
+        self._moods: tuple[tuple, dict[str, int]] | None = None
+        self.keys = np.zeros(0, dtype=np.int64)
+        self.kernel_at = np.zeros(0, dtype=np.int64)
         self.data = np.zeros(0, dtype=np.uint8)
-        self.offset = np.zeros(0, dtype=np.int64)
-        self.height = np.zeros(0, dtype=np.int64)
-        self.width = np.zeros(0, dtype=np.int64)
-        self.centre_row = np.zeros(0, dtype=np.int64)
-        self.centre_col = np.zeros(0, dtype=np.int64)
-        self.body = np.zeros((0, 4), dtype=np.int64)
-        # Per kernel row: first, last + 1 written column; first, last + 1 body column (the
-        # body is a disk, so its cells in a row are one span).
+        self.meta = np.zeros((0, 8), dtype=np.int64)
         self.spans = np.zeros((0, 4), dtype=np.int64)
-        self.span_offset = np.zeros(1, dtype=np.int64)   # kernel k's rows: [k], [k + 1]
 
     def __len__(self) -> int:
         return len(self.index)
 
-    def add(self, key: tuple, kernel: np.ndarray, centre_row: int, centre_col: int) -> int:
+    def slot(self, radius: float) -> int:
+        """The slot of a personal-zone radius (m), a new one for a radius not seen yet."""
+        slot = self.slot_of_radius.get(radius)
+        if slot is None:
+            slot = self.slot_of_radius[radius] = len(self.radius_of_slot)
+            self.radius_of_slot.append(radius)
+        return slot
+
+    def slots_of_moods(self, table: Mapping[str, float]) -> dict[str, int]:
+        """mood -> the slot of its radius in ``table`` (worked out again when it changes)."""
+        items = tuple(table.items())
+        if self._moods is None or self._moods[0] != items:
+            self._moods = (items, {mood: self.slot(radius) for mood, radius in items})
+        return self._moods[1]
+
+    def add(self, key: tuple, slot: int, kernel: np.ndarray, centre_row: int,
+            centre_col: int) -> int:
+        """Store ``kernel`` for ``key`` = (radius, code) of radius slot ``slot``."""
         k = len(self.index)
         self.index[key] = k
-        solid = np.argwhere(kernel >= INSCRIBED_INFLATED_OBSTACLE)
-        body = [solid[:, 0].min(), solid[:, 0].max() + 1, solid[:, 1].min(),
-                solid[:, 1].max() + 1] if len(solid) else [0, 0, 0, 0]
+        code = key[1]
+        if 0 <= code + 1 < _CODE_SPAN:  # else found in Python each time (absurd speeds)
+            lookup = slot * _CODE_SPAN + code + 1
+            at = int(np.searchsorted(self.keys, lookup))
+            self.keys = np.insert(self.keys, at, lookup)
+            self.kernel_at = np.insert(self.kernel_at, at, k)
+        solid = kernel >= INSCRIBED_INFLATED_OBSTACLE
+        solid_rows = np.flatnonzero(solid.any(axis=1))
+        body = (solid_rows[0], solid_rows[-1] + 1) if len(solid_rows) else (0, 0)
+        self.meta = np.vstack([self.meta, np.array(
+            [[self.data.size, kernel.shape[1], centre_row, centre_col, kernel.shape[0],
+              body[0], body[1], len(self.spans)]], dtype=np.int64)])
+        self.data = np.concatenate([self.data, kernel.ravel()])
         written = kernel > 0
         first = np.where(written.any(axis=1), written.argmax(axis=1), 0)
         last = np.where(written.any(axis=1),
                         kernel.shape[1] - written[:, ::-1].argmax(axis=1), 0)
-        self.offset = np.append(self.offset, self.data.size)
-        self.data = np.concatenate([self.data, kernel.ravel()])
-        self.height = np.append(self.height, kernel.shape[0])
-        self.width = np.append(self.width, kernel.shape[1])
-        self.centre_row = np.append(self.centre_row, centre_row)
-        self.centre_col = np.append(self.centre_col, centre_col)
-        self.body = np.vstack([self.body, np.array([body], dtype=np.int64)])
-        solid_rows = kernel >= INSCRIBED_INFLATED_OBSTACLE
-        body_first = np.where(solid_rows.any(axis=1), solid_rows.argmax(axis=1), 0)
-        body_last = np.where(solid_rows.any(axis=1),
-                             kernel.shape[1] - solid_rows[:, ::-1].argmax(axis=1), 0)
+        body_first = np.where(solid.any(axis=1), solid.argmax(axis=1), 0)
+        body_last = np.where(solid.any(axis=1), kernel.shape[1] - solid[:, ::-1].argmax(axis=1), 0)
         self.spans = np.vstack([self.spans, np.stack([first, last, body_first, body_last],
                                                      axis=1).astype(np.int64)])
-        self.span_offset = np.append(self.span_offset, len(self.spans))
         return k
+
+
+#: Codes per radius slot in :attr:`_KernelBank.keys` (walkers up to ~7e11 m/s).
+_CODE_SPAN = 1 << 40
+
+# Columns of _KernelBank.meta.
+_OFFSET, _WIDTH, _CENTRE_ROW, _CENTRE_COL, _HEIGHT, _BODY_ROW0, _BODY_ROW1, _FIRST_SPAN = range(8)
 
 
 @njit(cache=True)
@@ -442,48 +502,211 @@ def _bins(velocity: np.ndarray, still_speed: float, factor: float, speed_bin: fl
 
 
 @njit(cache=True)
-def _codes(state: np.ndarray, still_speed: float, factor: float, speed_bin: float,
-           heading_bins: int) -> np.ndarray:  # pragma: no cover - compiled
-    """Per person (rows of x, y, vx, vy, radius): speed bin * heading_bins + heading bin for
-    a walker, -1 for someone standing (the kernel key besides the radius)."""
-    codes = np.empty(state.shape[0], dtype=np.int64)
+def _assign(state: np.ndarray, still_speed: float, factor: float, speed_bin: float,
+            heading_bins: int, keys: np.ndarray, kernel_at: np.ndarray, meta: np.ndarray,
+            resolution: float, kernel_of: np.ndarray,
+            codes: np.ndarray) -> tuple[int, float, float, float, float]:  # pragma: no cover
+    """Each person's kernel (rows of ``state``: x, y, vx, vy, radius slot) into
+    ``kernel_of``, -1 for one not in the bank yet, and their code (speed bin * heading bins
+    + heading bin for a walker, -1 for someone standing) into ``codes``.
+
+    Returns how many were not in the bank, and (min x, min y, max x, max y) of every cell
+    the kernels found may write (m)."""
+    misses = 0
+    min_x = min_y = math.inf
+    max_x = max_y = -math.inf
     for j in range(state.shape[0]):
         speed = math.hypot(state[j, 2], state[j, 3])
         if speed >= still_speed and factor != 0:
             heading = int(np.rint(math.atan2(state[j, 3], state[j, 2])
                                   / (2 * math.pi / heading_bins))) % heading_bins
-            codes[j] = int(np.rint(speed / speed_bin)) * heading_bins + heading
+            code = int(np.rint(speed / speed_bin)) * heading_bins + heading
         else:
-            codes[j] = -1
-    return codes
+            code = -1
+        codes[j] = code
+        k = -1
+        if 0 <= code + 1 < _CODE_SPAN:
+            lookup = int(state[j, 4]) * _CODE_SPAN + code + 1
+            at = np.searchsorted(keys, lookup)
+            if at < keys.shape[0] and keys[at] == lookup:
+                k = kernel_at[at]
+        kernel_of[j] = k
+        if k < 0:
+            misses += 1
+            continue
+        min_x = min(min_x, state[j, 0] - (meta[k, _CENTRE_COL] + 1) * resolution)
+        min_y = min(min_y, state[j, 1] - (meta[k, _CENTRE_ROW] + 1) * resolution)
+        max_x = max(max_x, state[j, 0] + (meta[k, _WIDTH] - meta[k, _CENTRE_COL] + 1) * resolution)
+        max_y = max(max_y, state[j, 1] + (meta[k, _HEIGHT] - meta[k, _CENTRE_ROW] + 1) * resolution)
+    return misses, min_x, min_y, max_x, max_y
 
 
 @njit(cache=True)
-def _extent(cells: np.ndarray, kernel_of: np.ndarray, centre_row: np.ndarray,
-            centre_col: np.ndarray, height: np.ndarray, width: np.ndarray,
+def _extent(state: np.ndarray, kernel_of: np.ndarray, meta: np.ndarray,
             resolution: float) -> tuple[float, float, float, float]:  # pragma: no cover
     """(min x, min y, max x, max y) of every cell the people's kernels may write (m)."""
     min_x = min_y = math.inf
     max_x = max_y = -math.inf
     for j in range(kernel_of.shape[0]):
         k = kernel_of[j]
-        min_x = min(min_x, cells[j, 0] - (centre_col[k] + 1) * resolution)
-        min_y = min(min_y, cells[j, 1] - (centre_row[k] + 1) * resolution)
-        max_x = max(max_x, cells[j, 0] + (width[k] - centre_col[k] + 1) * resolution)
-        max_y = max(max_y, cells[j, 1] + (height[k] - centre_row[k] + 1) * resolution)
+        min_x = min(min_x, state[j, 0] - (meta[k, _CENTRE_COL] + 1) * resolution)
+        min_y = min(min_y, state[j, 1] - (meta[k, _CENTRE_ROW] + 1) * resolution)
+        max_x = max(max_x, state[j, 0] + (meta[k, _WIDTH] - meta[k, _CENTRE_COL] + 1) * resolution)
+        max_y = max(max_y, state[j, 1] + (meta[k, _HEIGHT] - meta[k, _CENTRE_ROW] + 1) * resolution)
     return min_x, min_y, max_x, max_y
+
+
+# ------------------------------------------------------------------ byte spans, vectorised
+# A kernel row is short (~20-100 cells). numba's loop `out[i] = max(out[i], src[i])` is
+# vectorised by LLVM 128 cells at a time and falls back to narrower or scalar code below
+# that, so a 60-cell row cost as much as a 130-cell one (measured: 17 vs 12 ns a row, ~1200
+# rows an update). These intrinsics do a span in 8/16/32-byte vectors instead: a span of n
+# >= W cells is covered by chunks of W, the last one ending at the span's end and so maybe
+# overlapping the one before it. Both are loaded before either is stored (no store-to-load
+# stall), and every operation here gives the same bytes when done twice, so the overlap
+# changes nothing. The caller keeps every chunk inside the arrays (no bounds checks here).
+
+
+def _chunks(context: Any, builder: Any, array_type: Any, array: Any, offsets: Any,
+            width: int) -> list[Any]:
+    """Pointers to the ``width``-byte vectors at ``offsets`` of a 1-D byte array."""
+    data = context.make_array(array_type)(context, builder, array).data
+    vector = ir.VectorType(ir.IntType(8), width).as_pointer()
+    return [builder.bitcast(builder.gep(data, [at]), vector) for at in offsets]
+
+
+def _max_pair(width: int) -> Any:
+    """``dst[a:a+W] = max(dst[a:a+W], src[s:s+W])`` at (a0, s0) and at (a1, s1)."""
+    @intrinsic
+    def max_pair(typingctx, dst, a0, a1, src, s0, s1):  # type: ignore[no-untyped-def]
+        def codegen(context, builder, sig, args):  # type: ignore[no-untyped-def]
+            out = _chunks(context, builder, sig.args[0], args[0], args[1:3], width)
+            kernel = _chunks(context, builder, sig.args[3], args[3], args[4:6], width)
+            loaded = [(builder.load(o, align=1), builder.load(k, align=1))
+                      for o, k in zip(out, kernel)]
+            for o, (was, cost) in zip(out, loaded):
+                builder.store(builder.select(builder.icmp_unsigned(">", was, cost), was, cost),
+                              o, align=1)
+            return context.get_dummy_value()
+        return types.void(dst, a0, a1, src, s0, s1), codegen
+    return max_pair
+
+
+def _copy_pair(width: int) -> Any:
+    """``dst[a:a+W] = src[a:a+W]`` at a0 and at a1."""
+    @intrinsic
+    def copy_pair(typingctx, dst, src, a0, a1):  # type: ignore[no-untyped-def]
+        def codegen(context, builder, sig, args):  # type: ignore[no-untyped-def]
+            out = _chunks(context, builder, sig.args[0], args[0], args[2:4], width)
+            loaded = [builder.load(s, align=1)
+                      for s in _chunks(context, builder, sig.args[1], args[1], args[2:4], width)]
+            for o, value in zip(out, loaded):
+                builder.store(value, o, align=1)
+            return context.get_dummy_value()
+        return types.void(dst, src, a0, a1), codegen
+    return copy_pair
+
+
+def _raised_pair(width: int) -> Any:
+    """``mask[a:a+W] = (grid >= INSCRIBED) & (below < INSCRIBED)`` at a0 and at a1."""
+    @intrinsic
+    def raised_pair(typingctx, mask, grid, below, a0, a1):  # type: ignore[no-untyped-def]
+        def codegen(context, builder, sig, args):  # type: ignore[no-untyped-def]
+            vector = ir.VectorType(ir.IntType(8), width)
+            level = ir.Constant(vector, [INSCRIBED_INFLATED_OBSTACLE] * width)
+            out = _chunks(context, builder, sig.args[0], args[0], args[3:5], width)
+            now = _chunks(context, builder, sig.args[1], args[1], args[3:5], width)
+            was = _chunks(context, builder, sig.args[2], args[2], args[3:5], width)
+            loaded = [(builder.load(n, align=1), builder.load(w, align=1))
+                      for n, w in zip(now, was)]
+            for o, (cost, before) in zip(out, loaded):
+                raised = builder.and_(builder.icmp_unsigned(">=", cost, level),
+                                      builder.icmp_unsigned("<", before, level))
+                builder.store(builder.zext(raised, vector), o, align=1)
+            return context.get_dummy_value()
+        return types.void(mask, grid, below, a0, a1), codegen
+    return raised_pair
+
+
+_max32, _max16, _max8 = _max_pair(32), _max_pair(16), _max_pair(8)
+_copy32, _copy16, _copy8 = _copy_pair(32), _copy_pair(16), _copy_pair(8)
+_raised32, _raised16, _raised8 = _raised_pair(32), _raised_pair(16), _raised_pair(8)
+
+
+@njit(inline="always")
+def _max_span(out: np.ndarray, at: int, kernel: np.ndarray, src: int,
+              n: int) -> None:  # pragma: no cover - compiled
+    """``out[at:at+n] = max(out[at:at+n], kernel[src:src+n])``."""
+    if n >= 32:
+        i = 0
+        while n - i > 64:
+            _max32(out, at + i, at + i + 32, kernel, src + i, src + i + 32)
+            i += 64
+        # The rest, n - i in (0, 64]: two chunks ending at the span's end (one if <= 32).
+        first = min(i, n - 32)
+        _max32(out, at + first, at + n - 32, kernel, src + first, src + n - 32)
+    elif n >= 16:
+        _max16(out, at, at + n - 16, kernel, src, src + n - 16)
+    elif n >= 8:
+        _max8(out, at, at + n - 8, kernel, src, src + n - 8)
+    else:
+        for i in range(n):
+            out[at + i] = max(out[at + i], kernel[src + i])
+
+
+@njit(inline="always")
+def _copy_span(dst: np.ndarray, src: np.ndarray, at: int,
+               n: int) -> None:  # pragma: no cover - compiled
+    """``dst[at:at+n] = src[at:at+n]``."""
+    if n >= 32:
+        i = 0
+        while n - i > 64:
+            _copy32(dst, src, at + i, at + i + 32)
+            i += 64
+        _copy32(dst, src, at + min(i, n - 32), at + n - 32)  # the rest, as in _max_span
+    elif n >= 16:
+        _copy16(dst, src, at, at + n - 16)
+    elif n >= 8:
+        _copy8(dst, src, at, at + n - 8)
+    else:
+        for i in range(n):
+            dst[at + i] = src[at + i]
+
+
+@njit(inline="always")
+def _raised_span(mask: np.ndarray, grid: np.ndarray, below: np.ndarray, at: int,
+                 n: int) -> None:  # pragma: no cover - compiled
+    """``mask[at:at+n] = (grid >= INSCRIBED) & (below < INSCRIBED)`` over the span."""
+    if n >= 32:
+        i = 0
+        while n - i > 64:
+            _raised32(mask, grid, below, at + i, at + i + 32)
+            i += 64
+        _raised32(mask, grid, below, at + min(i, n - 32), at + n - 32)  # as in _max_span
+    elif n >= 16:
+        _raised16(mask, grid, below, at, at + n - 16)
+    elif n >= 8:
+        _raised8(mask, grid, below, at, at + n - 8)
+    else:
+        for i in range(n):
+            mask[at + i] = grid[at + i] >= INSCRIBED_INFLATED_OBSTACLE \
+                and below[at + i] < INSCRIBED_INFLATED_OBSTACLE
 
 
 @njit(cache=True)
 def _stamp_all(grid: np.ndarray, below: np.ndarray, mask: np.ndarray, row0: int, row1: int,
                col0: int, col1: int, people: np.ndarray, origin_x: float, origin_y: float,
-               resolution: float, kernel_of: np.ndarray, data: np.ndarray, offset: np.ndarray,
-               width: np.ndarray, centre_row: np.ndarray, centre_col: np.ndarray,
-               spans: np.ndarray, span_offset: np.ndarray,
-               body: np.ndarray) -> None:  # pragma: no cover - compiled
+               resolution: float, kernel_of: np.ndarray, data: np.ndarray, meta: np.ndarray,
+               spans: np.ndarray) -> None:  # pragma: no cover - compiled
     """Max every person's kernel into ``grid[row0:row1, col0:col1]``, recording in ``mask`` /
     ``below`` the cells the bodies raise to >= INSCRIBED and the costs they had before
-    (:class:`~cogarch.tier4_skills.navigation.people_layer.KeepOutRecord`)."""
+    (:class:`~cogarch.tier4_skills.navigation.people_layer.KeepOutRecord`).
+
+    Three passes over the people: the costs under every body (``below``) before anything is
+    written, then every kernel, then ``mask`` on the bodies: raised where the cost is now >=
+    INSCRIBED (a body always is) and was not before. The grid, ``mask`` and ``below`` under
+    ``mask`` are those of stamping person by person and comparing the window before and after.
+    """
     for r in range(row0, row1):
         mask[r, col0:col1] = False
     n = kernel_of.shape[0]
@@ -492,42 +715,32 @@ def _stamp_all(grid: np.ndarray, below: np.ndarray, mask: np.ndarray, row0: int,
     for j in range(n):
         k = kernel_of[j]
         # The person's cell, as Costmap2D.world_to_map floors it.
-        tops[j] = int(math.floor((people[j, 1] - origin_y) / resolution)) - centre_row[k]
-        lefts[j] = int(math.floor((people[j, 0] - origin_x) / resolution)) - centre_col[k]
-    # First the bodies, against the costs before this layer wrote anything (nothing is
-    # written in this pass, so a cell under two bodies is recorded the same way twice).
-    for j in range(n):
-        k = kernel_of[j]
-        top, left = tops[j], lefts[j]
-        first_row = span_offset[k]
-        for kr in range(max(body[k, 0], row0 - top), min(body[k, 1], row1 - top)):
-            c_lo = max(col0 - left, spans[first_row + kr, 2])
-            c_hi = min(col1 - left, spans[first_row + kr, 3])
-            if c_lo >= c_hi:
-                continue
-            r = top + kr
-            was = grid[r, left + c_lo:left + c_hi]
-            keep = below[r, left + c_lo:left + c_hi]
-            raised = mask[r, left + c_lo:left + c_hi]
-            for i in range(was.shape[0]):
-                keep[i] = was[i]
-                raised[i] = was[i] < INSCRIBED_INFLATED_OBSTACLE
-    flat = grid.reshape(grid.size)  # a view: the master grid is C-contiguous
+        tops[j] = int(math.floor((people[j, 1] - origin_y) / resolution)) - meta[k, _CENTRE_ROW]
+        lefts[j] = int(math.floor((people[j, 0] - origin_x) / resolution)) - meta[k, _CENTRE_COL]
+    flat = grid.reshape(grid.size)  # views: the master grid and the record are C-contiguous
+    flat_below = below.reshape(below.size)
+    flat_mask = mask.reshape(mask.size)
     stride = grid.shape[1]
-    for j in range(n):
-        k = kernel_of[j]
-        top, left, w, base = tops[j], lefts[j], width[k], offset[k]
-        first_row = span_offset[k]
-        height = span_offset[k + 1] - first_row
-        for kr in range(max(0, row0 - top), min(height, row1 - top)):
-            c_lo = max(col0 - left, spans[first_row + kr, 0])
-            c_hi = min(col1 - left, spans[first_row + kr, 1])
-            if c_lo >= c_hi:
+    for stage in range(3):  # 0: below, 1: the kernels, 2: mask
+        for j in range(n):
+            k = kernel_of[j]
+            top, left, first_row = tops[j], lefts[j], meta[k, _FIRST_SPAN]
+            if stage == 1:
+                w, base = meta[k, _WIDTH], meta[k, _OFFSET]
+                for kr in range(max(0, row0 - top), min(meta[k, _HEIGHT], row1 - top)):
+                    c_lo = max(col0 - left, spans[first_row + kr, 0])
+                    c_hi = min(col1 - left, spans[first_row + kr, 1])
+                    if c_lo < c_hi:
+                        _max_span(flat, (top + kr) * stride + left + c_lo, data,
+                                  base + kr * w + c_lo, c_hi - c_lo)
                 continue
-            # 1-D slices of the flat grid: a third cheaper per row than 2-D row slices
-            # (measured), and a row of a kernel is short (~60 cells).
-            at = (top + kr) * stride + left + c_lo
-            out = flat[at:at + c_hi - c_lo]
-            src = data[base + kr * w + c_lo:base + kr * w + c_hi]
-            for i in range(c_hi - c_lo):
-                out[i] = max(out[i], src[i])
+            for kr in range(max(meta[k, _BODY_ROW0], row0 - top),
+                            min(meta[k, _BODY_ROW1], row1 - top)):
+                c_lo = max(col0 - left, spans[first_row + kr, 2])
+                c_hi = min(col1 - left, spans[first_row + kr, 3])
+                if c_lo < c_hi:
+                    at = (top + kr) * stride + left + c_lo
+                    if stage == 0:
+                        _copy_span(flat_below, flat, at, c_hi - c_lo)
+                    else:
+                        _raised_span(flat_mask, flat, flat_below, at, c_hi - c_lo)
