@@ -510,11 +510,8 @@ def _assign(state: np.ndarray, still_speed: float, factor: float, speed_bin: flo
     ``kernel_of``, -1 for one not in the bank yet, and their code (speed bin * heading bins
     + heading bin for a walker, -1 for someone standing) into ``codes``.
 
-    Returns how many were not in the bank, and (min x, min y, max x, max y) of every cell
-    the kernels found may write (m)."""
+    Returns how many were not in the bank and, when none, :func:`_extent`."""
     misses = 0
-    min_x = min_y = math.inf
-    max_x = max_y = -math.inf
     for j in range(state.shape[0]):
         speed = math.hypot(state[j, 2], state[j, 3])
         if speed >= still_speed and factor != 0:
@@ -533,11 +530,9 @@ def _assign(state: np.ndarray, still_speed: float, factor: float, speed_bin: flo
         kernel_of[j] = k
         if k < 0:
             misses += 1
-            continue
-        min_x = min(min_x, state[j, 0] - (meta[k, _CENTRE_COL] + 1) * resolution)
-        min_y = min(min_y, state[j, 1] - (meta[k, _CENTRE_ROW] + 1) * resolution)
-        max_x = max(max_x, state[j, 0] + (meta[k, _WIDTH] - meta[k, _CENTRE_COL] + 1) * resolution)
-        max_y = max(max_y, state[j, 1] + (meta[k, _HEIGHT] - meta[k, _CENTRE_ROW] + 1) * resolution)
+    if misses:
+        return misses, math.inf, math.inf, -math.inf, -math.inf
+    min_x, min_y, max_x, max_y = _extent(state, kernel_of, meta, resolution)
     return misses, min_x, min_y, max_x, max_y
 
 
