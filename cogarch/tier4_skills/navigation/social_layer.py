@@ -702,8 +702,15 @@ def _stamp_all(grid: np.ndarray, below: np.ndarray, mask: np.ndarray, row0: int,
     INSCRIBED (a body always is) and was not before. The grid, ``mask`` and ``below`` under
     ``mask`` are those of stamping person by person and comparing the window before and after.
     """
-    for r in range(row0, row1):
-        mask[r, col0:col1] = False
+    flat = grid.reshape(grid.size)  # views: the master grid and the record are C-contiguous
+    flat_below = below.reshape(below.size)
+    flat_mask = mask.reshape(mask.size)
+    stride = grid.shape[1]
+    if col0 == 0 and col1 == stride:  # whole rows: one span (half the time of row by row)
+        flat_mask[row0 * stride:row1 * stride] = False
+    else:
+        for r in range(row0, row1):
+            flat_mask[r * stride + col0:r * stride + col1] = False
     n = kernel_of.shape[0]
     tops = np.empty(n, dtype=np.int64)
     lefts = np.empty(n, dtype=np.int64)
@@ -712,10 +719,6 @@ def _stamp_all(grid: np.ndarray, below: np.ndarray, mask: np.ndarray, row0: int,
         # The person's cell, as Costmap2D.world_to_map floors it.
         tops[j] = int(math.floor((people[j, 1] - origin_y) / resolution)) - meta[k, _CENTRE_ROW]
         lefts[j] = int(math.floor((people[j, 0] - origin_x) / resolution)) - meta[k, _CENTRE_COL]
-    flat = grid.reshape(grid.size)  # views: the master grid and the record are C-contiguous
-    flat_below = below.reshape(below.size)
-    flat_mask = mask.reshape(mask.size)
-    stride = grid.shape[1]
     for stage in range(3):  # 0: below, 1: the kernels, 2: mask
         for j in range(n):
             k = kernel_of[j]
