@@ -587,45 +587,29 @@ def _max_pair(width: int) -> Any:
     return max_pair
 
 
-def _copy_pair(width: int) -> Any:
-    """``dst[a:a+W] = src[a:a+W]`` at a0 and at a1."""
+def _record_pair(width: int) -> Any:
+    """``below[a:a+W] = grid[a:a+W]`` and ``mask[a:a+W] = grid[a:a+W] < INSCRIBED`` at a0 and
+    at a1 (the keep-out record of cells about to be covered by a body)."""
     @intrinsic
-    def copy_pair(typingctx, dst, src, a0, a1):  # type: ignore[no-untyped-def]
-        def codegen(context, builder, sig, args):  # type: ignore[no-untyped-def]
-            out = _chunks(context, builder, sig.args[0], args[0], args[2:4], width)
-            loaded = [builder.load(s, align=1)
-                      for s in _chunks(context, builder, sig.args[1], args[1], args[2:4], width)]
-            for o, value in zip(out, loaded):
-                builder.store(value, o, align=1)
-            return context.get_dummy_value()
-        return types.void(dst, src, a0, a1), codegen
-    return copy_pair
-
-
-def _raised_pair(width: int) -> Any:
-    """``mask[a:a+W] = (grid >= INSCRIBED) & (below < INSCRIBED)`` at a0 and at a1."""
-    @intrinsic
-    def raised_pair(typingctx, mask, grid, below, a0, a1):  # type: ignore[no-untyped-def]
+    def record_pair(typingctx, below, mask, grid, a0, a1):  # type: ignore[no-untyped-def]
         def codegen(context, builder, sig, args):  # type: ignore[no-untyped-def]
             vector = ir.VectorType(ir.IntType(8), width)
             level = ir.Constant(vector, [INSCRIBED_INFLATED_OBSTACLE] * width)
-            out = _chunks(context, builder, sig.args[0], args[0], args[3:5], width)
-            now = _chunks(context, builder, sig.args[1], args[1], args[3:5], width)
-            was = _chunks(context, builder, sig.args[2], args[2], args[3:5], width)
-            loaded = [(builder.load(n, align=1), builder.load(w, align=1))
-                      for n, w in zip(now, was)]
-            for o, (cost, before) in zip(out, loaded):
-                raised = builder.and_(builder.icmp_unsigned(">=", cost, level),
-                                      builder.icmp_unsigned("<", before, level))
-                builder.store(builder.zext(raised, vector), o, align=1)
+            kept = _chunks(context, builder, sig.args[0], args[0], args[3:5], width)
+            raised = _chunks(context, builder, sig.args[1], args[1], args[3:5], width)
+            was = [builder.load(g, align=1)
+                   for g in _chunks(context, builder, sig.args[2], args[2], args[3:5], width)]
+            for k, r, cost in zip(kept, raised, was):
+                builder.store(cost, k, align=1)
+                builder.store(builder.zext(builder.icmp_unsigned("<", cost, level), vector), r,
+                              align=1)
             return context.get_dummy_value()
-        return types.void(mask, grid, below, a0, a1), codegen
-    return raised_pair
+        return types.void(below, mask, grid, a0, a1), codegen
+    return record_pair
 
 
 _max32, _max16, _max8 = _max_pair(32), _max_pair(16), _max_pair(8)
-_copy32, _copy16, _copy8 = _copy_pair(32), _copy_pair(16), _copy_pair(8)
-_raised32, _raised16, _raised8 = _raised_pair(32), _raised_pair(16), _raised_pair(8)
+_record32, _record16, _record8 = _record_pair(32), _record_pair(16), _record_pair(8)
 
 
 @njit(inline="always")
@@ -650,42 +634,23 @@ def _max_span(out: np.ndarray, at: int, kernel: np.ndarray, src: int,
 
 
 @njit(inline="always")
-def _copy_span(dst: np.ndarray, src: np.ndarray, at: int,
-               n: int) -> None:  # pragma: no cover - compiled
-    """``dst[at:at+n] = src[at:at+n]``."""
-    if n >= 32:
-        i = 0
-        while n - i > 64:
-            _copy32(dst, src, at + i, at + i + 32)
-            i += 64
-        _copy32(dst, src, at + min(i, n - 32), at + n - 32)  # the rest, as in _max_span
-    elif n >= 16:
-        _copy16(dst, src, at, at + n - 16)
-    elif n >= 8:
-        _copy8(dst, src, at, at + n - 8)
-    else:
-        for i in range(n):
-            dst[at + i] = src[at + i]
-
-
-@njit(inline="always")
-def _raised_span(mask: np.ndarray, grid: np.ndarray, below: np.ndarray, at: int,
+def _record_span(below: np.ndarray, mask: np.ndarray, grid: np.ndarray, at: int,
                  n: int) -> None:  # pragma: no cover - compiled
-    """``mask[at:at+n] = (grid >= INSCRIBED) & (below < INSCRIBED)`` over the span."""
+    """``below[at:at+n] = grid[at:at+n]``, ``mask[at:at+n] = grid[at:at+n] < INSCRIBED``."""
     if n >= 32:
         i = 0
         while n - i > 64:
-            _raised32(mask, grid, below, at + i, at + i + 32)
+            _record32(below, mask, grid, at + i, at + i + 32)
             i += 64
-        _raised32(mask, grid, below, at + min(i, n - 32), at + n - 32)  # as in _max_span
+        _record32(below, mask, grid, at + min(i, n - 32), at + n - 32)  # as in _max_span
     elif n >= 16:
-        _raised16(mask, grid, below, at, at + n - 16)
+        _record16(below, mask, grid, at, at + n - 16)
     elif n >= 8:
-        _raised8(mask, grid, below, at, at + n - 8)
+        _record8(below, mask, grid, at, at + n - 8)
     else:
         for i in range(n):
-            mask[at + i] = grid[at + i] >= INSCRIBED_INFLATED_OBSTACLE \
-                and below[at + i] < INSCRIBED_INFLATED_OBSTACLE
+            below[at + i] = grid[at + i]
+            mask[at + i] = grid[at + i] < INSCRIBED_INFLATED_OBSTACLE
 
 
 @njit(cache=True)
@@ -697,10 +662,11 @@ def _stamp_all(grid: np.ndarray, below: np.ndarray, mask: np.ndarray, row0: int,
     ``below`` the cells the bodies raise to >= INSCRIBED and the costs they had before
     (:class:`~cogarch.tier4_skills.navigation.people_layer.KeepOutRecord`).
 
-    Three passes over the people: the costs under every body (``below``) before anything is
-    written, then every kernel, then ``mask`` on the bodies: raised where the cost is now >=
-    INSCRIBED (a body always is) and was not before. The grid, ``mask`` and ``below`` under
-    ``mask`` are those of stamping person by person and comparing the window before and after.
+    Two passes over the people: first the bodies, against the costs before this layer writes
+    anything (a body is always >= INSCRIBED, so a body cell is raised where its cost was
+    below that; nothing is written in this pass, so a cell under two bodies is recorded the
+    same way twice), then every kernel. The grid, ``mask`` and ``below`` under ``mask`` are
+    those of stamping person by person and comparing the window before and after.
     """
     flat = grid.reshape(grid.size)  # views: the master grid and the record are C-contiguous
     flat_below = below.reshape(below.size)
@@ -719,26 +685,23 @@ def _stamp_all(grid: np.ndarray, below: np.ndarray, mask: np.ndarray, row0: int,
         # The person's cell, as Costmap2D.world_to_map floors it.
         tops[j] = int(math.floor((people[j, 1] - origin_y) / resolution)) - meta[k, _CENTRE_ROW]
         lefts[j] = int(math.floor((people[j, 0] - origin_x) / resolution)) - meta[k, _CENTRE_COL]
-    for stage in range(3):  # 0: below, 1: the kernels, 2: mask
-        for j in range(n):
-            k = kernel_of[j]
-            top, left, first_row = tops[j], lefts[j], meta[k, _FIRST_SPAN]
-            if stage == 1:
-                w, base = meta[k, _WIDTH], meta[k, _OFFSET]
-                for kr in range(max(0, row0 - top), min(meta[k, _HEIGHT], row1 - top)):
-                    c_lo = max(col0 - left, spans[first_row + kr, 0])
-                    c_hi = min(col1 - left, spans[first_row + kr, 1])
-                    if c_lo < c_hi:
-                        _max_span(flat, (top + kr) * stride + left + c_lo, data,
-                                  base + kr * w + c_lo, c_hi - c_lo)
-                continue
-            for kr in range(max(meta[k, _BODY_ROW0], row0 - top),
-                            min(meta[k, _BODY_ROW1], row1 - top)):
-                c_lo = max(col0 - left, spans[first_row + kr, 2])
-                c_hi = min(col1 - left, spans[first_row + kr, 3])
-                if c_lo < c_hi:
-                    at = (top + kr) * stride + left + c_lo
-                    if stage == 0:
-                        _copy_span(flat_below, flat, at, c_hi - c_lo)
-                    else:
-                        _raised_span(flat_mask, flat, flat_below, at, c_hi - c_lo)
+    for j in range(n):  # the bodies' keep-out record
+        k = kernel_of[j]
+        top, left, first_row = tops[j], lefts[j], meta[k, _FIRST_SPAN]
+        for kr in range(max(meta[k, _BODY_ROW0], row0 - top),
+                        min(meta[k, _BODY_ROW1], row1 - top)):
+            c_lo = max(col0 - left, spans[first_row + kr, 2])
+            c_hi = min(col1 - left, spans[first_row + kr, 3])
+            if c_lo < c_hi:
+                _record_span(flat_below, flat_mask, flat, (top + kr) * stride + left + c_lo,
+                             c_hi - c_lo)
+    for j in range(n):  # the kernels
+        k = kernel_of[j]
+        top, left, first_row = tops[j], lefts[j], meta[k, _FIRST_SPAN]
+        w, base = meta[k, _WIDTH], meta[k, _OFFSET]
+        for kr in range(max(0, row0 - top), min(meta[k, _HEIGHT], row1 - top)):
+            c_lo = max(col0 - left, spans[first_row + kr, 0])
+            c_hi = min(col1 - left, spans[first_row + kr, 1])
+            if c_lo < c_hi:
+                _max_span(flat, (top + kr) * stride + left + c_lo, data, base + kr * w + c_lo,
+                          c_hi - c_lo)
