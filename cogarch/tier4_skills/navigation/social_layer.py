@@ -554,12 +554,20 @@ def _extent(state: np.ndarray, kernel_of: np.ndarray, meta: np.ndarray,
 # ------------------------------------------------------------------ byte spans, vectorised
 # A kernel row is short (~20-100 cells). numba's loop `out[i] = max(out[i], src[i])` is
 # vectorised by LLVM 128 cells at a time and falls back to narrower or scalar code below
-# that, so a 60-cell row cost as much as a 130-cell one (measured: 17 vs 12 ns a row, ~1200
+# that, so a 60-cell row cost more than a 130-cell one (measured: 17 vs 12 ns a row, ~1000
 # rows an update). These intrinsics do a span in 8/16/32-byte vectors instead: a span of n
 # >= W cells is covered by chunks of W, the last one ending at the span's end and so maybe
 # overlapping the one before it. Both are loaded before either is stored (no store-to-load
 # stall), and every operation here gives the same bytes when done twice, so the overlap
 # changes nothing. The caller keeps every chunk inside the arrays (no bounds checks here).
+
+
+def _bytes(*arrays: Any) -> bool:
+    """Whether every argument is typed as a 1-D array of bytes (uint8 or bool): the only
+    arrays these intrinsics may address (anything else is a numba typing error)."""
+    return all(isinstance(a, types.Array) and a.ndim == 1 and a.dtype in (types.uint8,
+                                                                          types.boolean)
+               for a in arrays)
 
 
 def _chunks(context: Any, builder: Any, array_type: Any, array: Any, offsets: Any,
@@ -574,6 +582,8 @@ def _max_pair(width: int) -> Any:
     """``dst[a:a+W] = max(dst[a:a+W], src[s:s+W])`` at (a0, s0) and at (a1, s1)."""
     @intrinsic
     def max_pair(typingctx, dst, a0, a1, src, s0, s1):  # type: ignore[no-untyped-def]
+        if not _bytes(dst, src):
+            return None
         def codegen(context, builder, sig, args):  # type: ignore[no-untyped-def]
             out = _chunks(context, builder, sig.args[0], args[0], args[1:3], width)
             kernel = _chunks(context, builder, sig.args[3], args[3], args[4:6], width)
@@ -592,6 +602,8 @@ def _record_pair(width: int) -> Any:
     at a1 (the keep-out record of cells about to be covered by a body)."""
     @intrinsic
     def record_pair(typingctx, below, mask, grid, a0, a1):  # type: ignore[no-untyped-def]
+        if not _bytes(below, mask, grid):
+            return None
         def codegen(context, builder, sig, args):  # type: ignore[no-untyped-def]
             vector = ir.VectorType(ir.IntType(8), width)
             level = ir.Constant(vector, [INSCRIBED_INFLATED_OBSTACLE] * width)
