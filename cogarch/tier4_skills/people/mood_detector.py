@@ -23,6 +23,10 @@ DEFAULT_MOOD_OF_EMOTION: dict[str, str] = {
 }
 
 
+#: Where the mood network runs: OpenCV's dnn module (4-5x faster on one thread, the same
+#: outputs to 1e-6; needs the onnx package to hand the network over) or torch.
+MOOD_BACKENDS = ("opencv", "torch")
+
 #: Pixels the ``fer`` package adds round each (squared) face box before reading it.
 FER_OFFSET = 10
 #: Border (pixels) ``fer`` pads the image with, so crops at the edge keep their size.
@@ -69,23 +73,33 @@ class MoodDetector:
         mood_of_emotion: expression -> mood table (default :data:`DEFAULT_MOOD_OF_EMOTION`).
         face_offset: pixels added on each side of the squared face box before cropping, as
             the ``fer`` package does (its default, 10).
+        backend: one of :data:`MOOD_BACKENDS`; "opencv" checks at load that it gives torch's
+            outputs (see :func:`~cogarch.tier4_skills.people.mood_model.opencv_net`).
 
     Raises:
         ModelsMissingError: the weights are not fetched yet.
-        ConfigError: a bad ``mood_of_emotion`` table.
+        ConfigError: a bad ``mood_of_emotion`` table or backend.
+        CogarchError: the OpenCV backend without the onnx package, or not matching torch.
     """
 
     def __init__(self, models_dir: str | os.PathLike[str] | None = None,
                  mood_of_emotion: Mapping[str, str] | None = None,
-                 face_offset: int = FER_OFFSET) -> None:
+                 face_offset: int = FER_OFFSET, backend: str = "opencv") -> None:
         from cogarch.tier4_skills.people.models import mood_model_file
-        from cogarch.tier4_skills.people.mood_model import load_model
+        from cogarch.tier4_skills.people.mood_model import load_model, opencv_net
+
+        if backend not in MOOD_BACKENDS:
+            raise ConfigError(f"mood backend must be one of {', '.join(MOOD_BACKENDS)}, "
+                              f"got '{backend}'", key="backend")
 
         self.mood_of_emotion = check_mood_mapping(mood_of_emotion or DEFAULT_MOOD_OF_EMOTION)
         if face_offset < 0:
             raise ValueError(f"face_offset must be >= 0 pixels, got {face_offset}")
         self.face_offset = int(face_offset)
-        self.model = load_model(mood_model_file(models_dir))
+        weights = mood_model_file(models_dir)
+        self.model = load_model(weights)
+        self.backend = backend
+        self._net = opencv_net(self.model, weights) if backend == "opencv" else None
         # Column j of the fold matrix sums the expressions of mood j.
         self._fold = np.zeros((len(EMOTIONS), len(MOODS)), dtype=np.float64)
         for i, emotion in enumerate(EMOTIONS):
@@ -99,9 +113,12 @@ class MoodDetector:
 
         if not faces:
             return np.zeros((0, len(EMOTIONS)))
-        crops = [face_crop(gray, box, self.face_offset) for box in faces]
+        crops = preprocess_faces([face_crop(gray, box, self.face_offset) for box in faces])
+        if self._net is not None:
+            self._net.setInput(crops)
+            return np.asarray(self._net.forward(), dtype=np.float64).reshape(len(faces), -1)
         with torch.inference_mode():
-            out = self.model(torch.from_numpy(preprocess_faces(crops)))
+            out = self.model(torch.from_numpy(crops))
         return out.numpy().astype(np.float64)
 
     def read(self, gray: np.ndarray, faces: Sequence[Box]) -> list[MoodReading]:

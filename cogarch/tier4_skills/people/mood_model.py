@@ -199,6 +199,77 @@ def load_model(weights_path: Path) -> torch.nn.Module:
     return model.eval()
 
 
+#: Largest difference allowed between OpenCV's and torch's outputs of the same network on the
+#: check input (the export is exact: measured 5e-7; a wrong export differs by tenths).
+OPENCV_CHECK_TOLERANCE = 1e-4
+
+
+def opencv_net(model: torch.nn.Module, weights_path: Path | None = None) -> Any:
+    """The same network in OpenCV's dnn module, checked against torch on a seeded batch.
+
+    On one thread OpenCV runs this small network 4-5 times faster than torch (2.1 vs 10.2 ms
+    a face, measured in the same run): torch's per-operator overhead dominates at 64 x 64.
+    The network goes over by an ONNX export with a variable batch size (torch's exporter
+    needs the ``onnx`` package, and importing it takes seconds), kept beside the weights
+    file, named by the weights' SHA-256, so later loads only read it. Every load checks it.
+
+    Raises:
+        CogarchError: no exported file and no ``onnx`` package, or OpenCV's outputs differ
+            from torch's.
+    """
+    import hashlib
+    import io
+    import os
+    import warnings
+
+    import cv2
+    import numpy as np
+    import torch
+
+    check = np.random.default_rng(0).uniform(-1, 1, (3, 1, INPUT_SIZE, INPUT_SIZE))
+    check = check.astype(np.float32)
+    exported = None
+    if weights_path is not None:
+        digest = hashlib.sha256(Path(weights_path).read_bytes()).hexdigest()[:16]
+        exported = Path(weights_path).with_name(f"{Path(weights_path).stem}.{digest}.onnx")
+    if exported is not None and exported.is_file():
+        data = exported.read_bytes()
+    else:
+        try:
+            import onnx  # noqa: F401 - torch's exporter writes through it
+        except ImportError as exc:
+            raise CogarchError("the mood network's OpenCV backend needs the onnx package to "
+                               "export it (pip install onnx, or use backend='torch')") from exc
+        buffer = io.BytesIO()
+        with warnings.catch_warnings(), torch.inference_mode():
+            warnings.simplefilter("ignore")  # the tracer's notes on the padding arithmetic
+            torch.onnx.export(model, (torch.from_numpy(check[:1]),), buffer, dynamo=False,
+                              input_names=["faces"], output_names=["expressions"],
+                              dynamic_axes={"faces": {0: "n"}, "expressions": {0: "n"}})
+        data = buffer.getvalue()
+        if exported is not None:
+            partial = exported.with_suffix(f".{os.getpid()}.part")
+            try:  # a cache that cannot be written only costs the export next time
+                partial.write_bytes(data)
+                partial.replace(exported)
+            except OSError:
+                partial.unlink(missing_ok=True)
+    with torch.inference_mode():
+        expected = model(torch.from_numpy(check)).numpy()
+    try:
+        net = cv2.dnn.readNetFromONNX(np.frombuffer(data, np.uint8))
+        net.setInput(check)
+        difference = float(np.abs(np.asarray(net.forward()) - expected).max())
+    except cv2.error as exc:
+        raise CogarchError(f"OpenCV cannot run the exported mood network "
+                           f"({exported or 'in memory'}): {exc}") from exc
+    if difference > OPENCV_CHECK_TOLERANCE:
+        raise CogarchError(f"the mood network in OpenCV ({exported or 'in memory'}) differs "
+                           f"from torch by {difference:.2g} (allowed "
+                           f"{OPENCV_CHECK_TOLERANCE}); delete it or use backend='torch'")
+    return net
+
+
 def preprocess_faces(gray_faces: list[np.ndarray]) -> np.ndarray:
     """Gray face crops (any size, uint8) -> the network input (N, 1, 64, 64) float32 in [-1, 1].
 

@@ -81,6 +81,9 @@ VIDEO_FAR_INTERVAL = 2
 #: Share of a re-read tile's side that the box re-read fills: on the benchmark's scenes the
 #: network found 93-100 % of people in a tile 1.2 times their height (see the class notes).
 REREAD_FILL = 0.8
+#: Share of a whole-view tile's height above which the whole view finds a person on its own
+#: (docs/people.md: it finds people taller than about half the frame; 240 px at 640 x 480).
+VIEW_FINDS_SHARE = 0.5
 
 
 class SSDLitePersonDetector:
@@ -168,14 +171,20 @@ class SSDLitePersonDetector:
         self.max_rereads = max_rereads
         self._next_far = 0
         self._calls = 0
+        #: The far tiles the last call read, and the calls a sweep of all of them takes.
+        self.last_far_tiles: list[Box] = []
+        self.sweep_runs = 1
 
     def detect(self, image: np.ndarray) -> list[Detection]:
         _check_image(image)
         height, width = image.shape[:2]
         found = [d for tile in view_tiles(width, height)
                  for d in self._run(image, tile)]
+        self.last_far_tiles = []
         if self.far_search != "off":
             tiles = self.far_tiles(width, height)
+            self.sweep_runs = max(1, len(tiles) * self.far_interval
+                                  if self.far_search == "cycle" else 1)
             if self.far_search == "cycle":
                 due = self._calls % self.far_interval == 0
                 self._calls += 1
@@ -184,6 +193,7 @@ class SSDLitePersonDetector:
                     self._next_far += 1
                 else:
                     tiles = []
+            self.last_far_tiles = list(tiles)
             near = [d.box for d in found]
             cut: list[Detection] = []
             for tile in tiles:
@@ -197,6 +207,17 @@ class SSDLitePersonDetector:
             found += [d for d in self._reread(image, cut, found)
                       if not any(_inside_share(d.box, b) > 0.7 for b in near)]
         return _suppress(found, self.iou_threshold)
+
+    def would_find(self, box: Box, width: int, height: int) -> bool:
+        """Whether the last call read ``box`` where this detector finds a person of its size:
+        the whole view (taller than :data:`VIEW_FINDS_SHARE` of a view tile), or a far tile
+        of the last call that holds it whole. A person the last call did not find there is
+        gone; elsewhere (a far person whose tile was not read) it could not have seen them."""
+        view_height = min(view_tiles(width, height), key=lambda t: t[3] - t[1])
+        if box[3] - box[1] >= VIEW_FINDS_SHARE * (view_height[3] - view_height[1]):
+            return True
+        return any(_inside_share(box, t) >= 1.0 and not _cut_by_tile(box, t, width, height)
+                   for t in self.last_far_tiles)
 
     def _reread(self, image: np.ndarray, cut: list[Detection],
                 found: list[Detection]) -> list[Detection]:

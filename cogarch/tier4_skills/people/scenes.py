@@ -183,3 +183,44 @@ def iou(a: Box, b: Box) -> float:
     inter = ix * iy
     union = (a[2] - a[0]) * (a[3] - a[1]) + (b[2] - b[0]) * (b[3] - b[1]) - inter
     return inter / union if union > 0 else 0.0
+
+
+@dataclass(frozen=True)
+class WalkFrame:
+    """One frame of a walking video with the walker's true box."""
+
+    image: np.ndarray
+    box: Box
+
+
+def walking_video(height: int, frames: int, seed: int = 0, *, fps: float = 10.0,
+                  speed: float = 1.0, person_height_m: float = 1.7,
+                  size: tuple[int, int] = (640, 480),
+                  backgrounds: tuple[str, ...] = BACKGROUNDS) -> list[WalkFrame]:
+    """A person ``height`` pixels tall walking across a background, ``frames`` frames long.
+
+    The walker (a random :data:`PEOPLE` cut-out on a random background, seeded) stands where
+    :func:`scenes` puts people of that height and walks sideways at ``speed`` m/s, i.e.
+    ``speed / person_height_m * height / fps`` pixels a frame (10.6 px at 180 px and 10 fps),
+    turning back at the frame's edges. A static camera; the walker's height stays the same.
+    """
+    rng = np.random.default_rng(seed)
+    names = sorted(PEOPLE)
+    person = cutout(names[int(rng.integers(len(names)))])
+    scene = background(backgrounds[int(rng.integers(len(backgrounds)))], size)
+    width, frame_height = size
+    person_width = round(person.rgb.shape[1] * height / person.rgb.shape[0])
+    shift = float(rng.uniform(-0.08, 0.08)) * frame_height
+    bottom = round(frame_height / 2 + FEET_BELOW_HORIZON * height + shift)
+    bottom = max(height // 2, bottom) if bottom - height < 0 else bottom
+    room = max(1, width - person_width)
+    step = speed / person_height_m * height / fps * (1 if rng.random() < 0.5 else -1)
+    x = float(rng.uniform(0, room))
+    out = []
+    for _ in range(frames):
+        frame = scene.copy()
+        out.append(WalkFrame(frame, paste(frame, person, height, round(x), bottom)))
+        if not 0 <= x + step <= room:
+            step = -step
+        x += step
+    return out
