@@ -1,4 +1,7 @@
-"""People perception speed, single thread: SSDLite person detector, mood net, the whole pipeline."""
+"""People perception speed, single thread: SSDLite person detector, mood net, the whole pipeline.
+
+The video pipeline's recall on walking people is measured by bench_people_video.py.
+"""
 
 from __future__ import annotations
 
@@ -55,22 +58,60 @@ def _median_seconds(fn, repeats: int) -> tuple[float, float]:  # type: ignore[no
     return statistics.median(cpu), statistics.median(wall)
 
 
-def _mean_over_sweeps(cache: Path, frame: np.ndarray, interval: int, sweeps: int,
-                      face_recheck: int | None = None) -> tuple[float, float, dict[str, float]]:
-    """Mean CPU and wall seconds per frame of the cycling pipeline over whole far sweeps, and
-    the mean CPU seconds per frame of each stage (person detector, face search, moods)."""
+def _three_people_video(frames: int) -> list[np.ndarray]:
+    """640 x 480 frames of three astronauts (the middle one mirrored) walking side by side,
+    4 px a frame to the right and back (an 80-px stretch), so the boxes really move."""
+    import cv2
+    from skimage import data
+
+    person = data.astronaut()[:, :380]
+    widths = (170, 160, 170)
+    smalls = [cv2.resize(person, (w, round(512 * w / 380)), interpolation=cv2.INTER_AREA)
+              for w in widths]
+    out = []
+    for k in range(frames):
+        phase = (4 * k) % 160
+        x = 10 + (phase if phase <= 80 else 160 - phase)
+        frame = np.full((480, 640, 3), 200, dtype=np.uint8)
+        for i, small in enumerate(smalls):
+            frame[480 - small.shape[0]:, x:x + small.shape[1]] = small[:, ::-1] if i == 1 else small
+            x += small.shape[1] + 15
+        out.append(frame)
+    return out
+
+
+def _video_pipeline(cache: Path, *, detect_every: int, far_interval: int,
+                    face_recheck: int | None, mood_backend: str = "opencv"):  # type: ignore[no-untyped-def]
+    from cogarch.tier4_skills.people.box_following import FollowingPersonDetector
     from cogarch.tier4_skills.people.camera_pipeline import CameraPeoplePipeline
+    from cogarch.tier4_skills.people.mood_detector import MoodDetector
     from cogarch.tier4_skills.people.person_detector import make_person_detector
 
-    detector = make_person_detector("ssdlite", models_dir=cache, far_search="cycle",
-                                    far_interval=interval)
-    pipeline = CameraPeoplePipeline(detector, models_dir=cache, face_recheck=face_recheck)
-    stages = {"person detector": 0.0, "face search": 0.0, "moods": 0.0}
+    network = make_person_detector("ssdlite", models_dir=cache, far_search="cycle",
+                                   far_interval=far_interval)
+    detector = network if detect_every == 1 else FollowingPersonDetector(network, detect_every)
+    return CameraPeoplePipeline(detector, models_dir=cache, face_recheck=face_recheck,
+                                mood_detector=MoodDetector(cache, backend=mood_backend)), network
+
+
+def _mean_over_sweeps(pipeline, network, frames: list[np.ndarray],  # type: ignore[no-untyped-def]
+                      sweeps: int) -> tuple[float, float, dict[str, float]]:
+    """Mean CPU and wall seconds per frame of a video pipeline over whole far sweeps (a sweep
+    spans the frames in which every far tile is read once), and the mean CPU seconds per frame
+    of each stage (person network with its tiles, box following, face search, moods)."""
+    detector = pipeline.person_detector
+    stages = {"person network": 0.0, "face search": 0.0, "moods": 0.0}
+    if detector is not network:
+        stages["box following"] = 0.0
     # Each stage's CPU time, read round the pipeline's own calls (instance attributes, so
-    # nothing outside this pipeline is touched).
-    for stage, owner, name in (("person detector", detector, "detect"),
+    # nothing outside this pipeline is touched). The following stage is the outer detector's
+    # time less the network's.
+    for stage, owner, name in (("person network", network, "detect"),
+                               ("box following", detector, "detect"),
                                ("face search", pipeline, "_faces"),
                                ("moods", pipeline.mood_detector, "read")):
+        if stage not in stages:
+            continue
         def timed(*args, _fn=getattr(owner, name), _stage=stage, **kwargs):  # type: ignore[no-untyped-def]
             started_cpu = time.process_time()
             try:
@@ -78,16 +119,20 @@ def _mean_over_sweeps(cache: Path, frame: np.ndarray, interval: int, sweeps: int
             finally:
                 stages[_stage] += time.process_time() - started_cpu
         setattr(owner, name, timed)
-    calls = len(detector.far_tiles(frame.shape[1], frame.shape[0])) * interval
-    for _ in range(calls):  # warm-up: one whole sweep
-        pipeline.detect(frame)
+    per_sweep = len(network.far_tiles(640, 480)) * network.far_interval * getattr(
+        detector, "detect_every", 1)
+    for k in range(per_sweep):  # warm-up: one whole sweep
+        pipeline.detect(frames[k % len(frames)])
     stages.update({k: 0.0 for k in stages})
+    n = per_sweep * sweeps
     started_cpu, started = time.process_time(), time.perf_counter()
-    for _ in range(calls * sweeps):
-        pipeline.detect(frame)
-    n = calls * sweeps
-    return ((time.process_time() - started_cpu) / n, (time.perf_counter() - started) / n,
-            {k: v / n for k, v in stages.items()})
+    for k in range(n):
+        pipeline.detect(frames[(per_sweep + k) % len(frames)])
+    result = ((time.process_time() - started_cpu) / n, (time.perf_counter() - started) / n,
+              {k: v / n for k, v in stages.items()})
+    if "box following" in stages:  # the outer detector's time includes the network's
+        result[2]["box following"] -= result[2]["person network"]
+    return result
 
 
 def _stages_text(total: float, stages: dict[str, float]) -> str:
@@ -138,45 +183,62 @@ def run(quick: bool = False) -> list[dict]:
                  "reference": f"wall clock {1 / whole_wall:.1f} fps; person detector alone on "
                               f"this frame {frame_person_s * 1e3:.1f} ms"})
 
-    # A video stream reads one far tile every VIDEO_FAR_INTERVAL frames in turn (the tracker
-    # bridges the sweep). Frames with and without a far tile cost differently, so the figure
-    # is the mean over whole sweeps, not a median of single frames.
-    from cogarch.tier4_skills.people.person_detector import VIDEO_FAR_INTERVAL
+    # A video stream: the three people walking. The default video pipeline (cogarch perceive
+    # VIDEO) runs the person network on every third frame, a far tile on each of its runs,
+    # and follows the boxes by optical flow between; the rows after it are the same run's
+    # references: the pipeline before (the network on every frame, a far tile every second
+    # frame), each change alone, and a network run every second frame. Frames with and
+    # without a network run cost differently, so each figure is a mean over whole sweeps.
+    from cogarch.tier4_skills.people.box_following import VIDEO_DETECT_EVERY
 
     sweeps = 1 if quick else 3
-    track_s, track_wall, track_stages = _mean_over_sweeps(cache, frame, VIDEO_FAR_INTERVAL,
-                                                          sweeps, face_recheck=3)
-    cycle_s, cycle_wall, cycle_stages = _mean_over_sweeps(cache, frame, VIDEO_FAR_INTERVAL,
-                                                          sweeps)
-    every_s, _, _ = _mean_over_sweeps(cache, frame, 1, sweeps)
-    plain = CameraPeoplePipeline(make_person_detector("ssdlite", models_dir=cache,
-                                                      far_search="off"), models_dir=cache)
-    plain_s, _ = _median_seconds(lambda: plain.detect(frame), repeats)
-    rows.append({"benchmark": f"whole pipeline, 640x480, one far tile every "
-                              f"{VIDEO_FAR_INTERVAL} frames, faces followed from frame to "
-                              "frame (video stream: far_search='cycle', face_recheck=3; "
-                              "1 thread, CPU time, mean over whole sweeps)",
-                 "measured": round(1 / track_s, 1), "unit": "fps", "target": ">= 10 fps",
-                 "passed": 1 / track_s >= 10,
-                 "reference": f"load average {os.getloadavg()[0]:.1f}; wall clock "
-                              f"{1 / track_wall:.1f} fps; CPU ms per frame: "
-                              f"{_stages_text(track_s, track_stages)}; person detector alone "
-                              f"at its 300x300 input {person_s * 1e3:.1f} ms"})
-    rows.append({"benchmark": f"the same, each head region searched whole on every frame "
-                              f"(face_recheck=None, as before)",
-                 "measured": round(1 / cycle_s, 1), "unit": "fps", "target": "(reported)",
-                 "passed": True,
-                 "reference": f"wall clock {1 / cycle_wall:.1f} fps; CPU ms per frame: "
-                              f"{_stages_text(cycle_s, cycle_stages)}; without the far pass "
-                              f"{1 / plain_s:.1f} fps; a far tile every frame "
-                              f"{1 / every_s:.1f} fps"})
+    video = _three_people_video(160)
+    variants = {
+        "default": dict(detect_every=VIDEO_DETECT_EVERY, far_interval=1, face_recheck=3),
+        "before": dict(detect_every=1, far_interval=2, face_recheck=3, mood_backend="torch"),
+        "before, mood in OpenCV": dict(detect_every=1, far_interval=2, face_recheck=3),
+        "following, mood in torch": dict(detect_every=VIDEO_DETECT_EVERY, far_interval=1,
+                                         face_recheck=3, mood_backend="torch"),
+        "network every 2nd frame": dict(detect_every=2, far_interval=1, face_recheck=3),
+    }
+    measured = {name: _mean_over_sweeps(*_video_pipeline(cache, **options), video, sweeps)
+                for name, options in variants.items()}
+    load = os.getloadavg()[0]
+    video_s, video_wall, video_stages = measured["default"]
+    rows.append({"benchmark": f"video pipeline (the default for a video), 640x480, three people "
+                              f"walking: person network on every {VIDEO_DETECT_EVERY}rd frame "
+                              "with a far tile, boxes followed by optical flow between, faces "
+                              "followed, moods in OpenCV's dnn (1 thread, CPU time, mean over "
+                              "whole sweeps)",
+                 "measured": round(1 / video_s, 1), "unit": "fps", "target": ">= 10 fps",
+                 "passed": 1 / video_s >= 10,
+                 "reference": f"load average {load:.1f}; wall clock {1 / video_wall:.1f} fps; "
+                              f"CPU ms per frame: {_stages_text(video_s, video_stages)}; person "
+                              f"network alone at its 300x300 input {person_s * 1e3:.1f} ms"})
+    for name, label in (("before", "the video pipeline before: person network on every frame, "
+                                   "a far tile every 2nd frame, moods in torch"),
+                        ("before, mood in OpenCV", "the same with moods in OpenCV's dnn"),
+                        ("following, mood in torch", "the default with moods in torch"),
+                        ("network every 2nd frame", "the default with the person network on "
+                                                    "every 2nd frame")):
+        cpu, wall, stages = measured[name]
+        rows.append({"benchmark": f"reference: {label}", "measured": round(1 / cpu, 1),
+                     "unit": "fps", "target": "(reported)", "passed": True,
+                     "reference": f"wall clock {1 / wall:.1f} fps; CPU ms per frame: "
+                                  f"{_stages_text(cpu, stages)}"})
 
     gray = cv2.cvtColor(frame, cv2.COLOR_RGB2GRAY)
     boxes = [p.face for p in found if p.face is not None]
     mood_s, _ = _median_seconds(lambda: pipeline.mood_detector.read(gray, boxes[:1]), repeats)
-    rows.append({"benchmark": "mood network (mini-Xception 64x64, one face, 1 thread, CPU time)",
+    from cogarch.tier4_skills.people.mood_detector import MoodDetector
+
+    in_torch = MoodDetector(cache, backend="torch")
+    torch_s, _ = _median_seconds(lambda: in_torch.read(gray, boxes[:1]), repeats)
+    rows.append({"benchmark": f"mood network (mini-Xception 64x64, one face, "
+                              f"{pipeline.mood_detector.backend} backend, 1 thread, CPU time)",
                  "measured": round(mood_s * 1e3, 2), "unit": "ms", "target": "<= 10 ms",
-                 "passed": mood_s <= 0.010})
+                 "passed": mood_s <= 0.010,
+                 "reference": f"the torch backend on the same face {torch_s * 1e3:.2f} ms"})
 
     k = CameraIntrinsics(525.0, 525.0, 319.5, 239.5)
     depth = np.full((480, 640), 5.0)

@@ -25,6 +25,7 @@ BENCHMARKS = [
     "bench_navigation",
     "bench_perception",
     "bench_people_distance",
+    "bench_people_video",
     "bench_transport",
     "bench_fsm",
     "bench_sim",

@@ -24,8 +24,12 @@ FACE_SEARCH_MODES = ("people", "frame")
 #: 1 / FACE_TRACK_SCALE to FACE_TRACK_SCALE times its width, in a window FACE_TRACK_MARGIN
 #: face widths wider on each side: at 10 fps a walking person's face moves a few pixels and
 #: barely changes size, and this costs a small share of a search of the whole head region.
+#: Half a face width lost faces the cascade still saw in the head region (it wants several
+#: overlapping windows round a face, which a tight window cuts off): on the benchmark's three
+#: walking people 10 whole-region searches in 54 frames at 0.5, none at 0.75 (1.5-2.3 ms a
+#: face against 40-55 ms for the whole region, measured in the same run).
 FACE_TRACK_SCALE = 1.25
-FACE_TRACK_MARGIN = 0.5
+FACE_TRACK_MARGIN = 0.75
 #: ``face_recheck`` for a video stream (``cogarch perceive VIDEO``): a person whose face is
 #: not seen is searched whole every third frame (within 0.3 s at 10 fps).
 VIDEO_FACE_RECHECK = 3

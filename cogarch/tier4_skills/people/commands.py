@@ -46,6 +46,10 @@ def register_perceive(subparsers: Any) -> None:
                              "still exit 0 (a truncated image is read as far as it goes)")
     parser.add_argument("--every", type=int, default=1, help="video: process every Nth frame")
     parser.add_argument("--max-frames", type=int, help="video: stop after this many frames")
+    parser.add_argument("--detect-every", type=int,
+                        help="video: run the person network on every Nth processed frame and "
+                             "follow the boxes by optical flow between (default 3 with "
+                             "--every 1, else 1: every frame)")
     parser.set_defaults(handler=run_perceive)
 
 
@@ -93,6 +97,8 @@ def run_models_status(args: argparse.Namespace) -> int:
 def run_perceive(args: argparse.Namespace) -> int:
     from cogarch.tier4_skills.people.camera_pipeline import (VIDEO_FACE_RECHECK,
                                                              CameraPeoplePipeline)
+    from cogarch.tier4_skills.people.box_following import (VIDEO_DETECT_EVERY,
+                                                           FollowingPersonDetector)
     from cogarch.tier4_skills.people.person_detector import (VIDEO_FAR_INTERVAL,
                                                              make_person_detector)
 
@@ -101,6 +107,8 @@ def run_perceive(args: argparse.Namespace) -> int:
         raise ConfigError("no such image, video or folder", file=str(source))
     if args.every < 1:
         raise ConfigError(f"must be at least 1, got {args.every}", key="--every")
+    if args.detect_every is not None and args.detect_every < 1:
+        raise ConfigError(f"must be at least 1, got {args.detect_every}", key="--detect-every")
     _check_score_threshold(args)
     _check_out(args, source)
     depth, intrinsics = _depth_input(args, source)
@@ -116,8 +124,16 @@ def run_perceive(args: argparse.Namespace) -> int:
             options["far_search"] = "cycle"
             options["far_interval"] = VIDEO_FAR_INTERVAL
     video = source.suffix.lower() in VIDEO_SUFFIXES and not source.is_dir()
+    detect_every = args.detect_every or (VIDEO_DETECT_EVERY if args.every == 1 else 1)
+    if video and detect_every > 1 and "far_search" in options:
+        # The network runs on a third of the frames: a far tile on each of its runs.
+        options["far_interval"] = 1
+    detector = make_person_detector(args.detector, **options)
+    if video and detect_every > 1:
+        # Consecutive frames: people boxes are followed by optical flow between network runs.
+        detector = FollowingPersonDetector(detector, detect_every)
     # A video's frames follow one another: a face seen is followed rather than searched for.
-    pipeline = CameraPeoplePipeline(make_person_detector(args.detector, **options),
+    pipeline = CameraPeoplePipeline(detector,
                                     models_dir=args.models_dir, face_search=args.face_search,
                                     face_recheck=VIDEO_FACE_RECHECK if video else None)
     records: list[dict[str, Any]] = []
