@@ -75,13 +75,24 @@ def test_perceive_folder_prints_each_image(photos, vision_models, tmp_path, caps
 def test_perceive_video(vision_models, tmp_path, capsys):  # noqa: F811
     video = tmp_path / "clip.avi"
     writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 5, (512, 512))
-    for name in ("astronaut", "coffee", "astronaut"):
+    for name in ("astronaut", "coffee", "astronaut", "astronaut", "astronaut"):
         writer.write(cv2.cvtColor(cv2.resize(rgb(name), (512, 512)), cv2.COLOR_RGB2BGR))
     writer.release()
+    # The person network on every frame: each frame's people.
+    assert main(["perceive", str(video), "--models-dir", str(vision_models), "--json",
+                 "--detect-every", "1"]) == 0
+    records = json.loads(capsys.readouterr().out)
+    assert [r["frame"] for r in records] == [0, 1, 2, 3, 4]
+    assert [len(r["people"]) > 0 for r in records] == [True, False, True, True, True]
+    # By default on every third frame, boxes followed between: the flow loses the astronaut
+    # at the cut to the coffee (the network runs there at once and sees nobody); she comes
+    # back between two runs and is found at the next, three frames later (frame 4).
     assert main(["perceive", str(video), "--models-dir", str(vision_models), "--json"]) == 0
     records = json.loads(capsys.readouterr().out)
-    assert [r["frame"] for r in records] == [0, 1, 2]
-    assert [len(r["people"]) for r in records] == [1, 0, 1]
+    assert [len(r["people"]) > 0 for r in records] == [True, False, False, False, True]
+    assert main(["perceive", str(video), "--models-dir", str(vision_models),
+                 "--detect-every", "0"]) == 2
+    assert "--detect-every" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("extra, message", [

@@ -76,9 +76,9 @@ def test_a_face_lost_is_searched_whole_at_once_then_every_third_frame(vision_mod
         before = len(areas)
         video.detect(image)
         searches.append(len(areas) - before)
-    # Seen: 3 whole searches. Lost: a search round each face, then a whole one at once.
-    # Then nothing for two frames, then the whole head regions again.
-    assert searches == [3, 2 * n, 0, 0, n]
+    # Seen: 3 whole searches. Lost: a search round each face, once more in a wider window,
+    # then a whole one at once. Then nothing for two frames, then the whole head regions again.
+    assert searches == [3, 3 * n, 0, 0, n]
 
 
 @pytest.mark.parametrize("value", [0, 2.5])

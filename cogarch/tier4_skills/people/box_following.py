@@ -101,6 +101,9 @@ class _Followed:
 class FollowingPersonDetector:
     """A person detector for a video stream: runs ``detector`` on every ``detect_every``-th
     frame and follows its boxes by optical flow (:func:`follow_boxes`) on the frames between.
+    When the flow loses a box (the person was hidden, or the view jumped), the detector runs
+    on that frame at once. Someone who comes into view is found at the next detector run
+    (within ``detect_every - 1`` frames).
 
     On a detector frame, each followed box is matched to the detection it overlaps most
     (IoU >= :data:`MATCH_IOU`), which replaces it. A followed box left unmatched is dropped
@@ -133,7 +136,7 @@ class FollowingPersonDetector:
         self.max_unseen = max_unseen
         self._followed: list[_Followed] = []
         self._gray: np.ndarray | None = None
-        self._frame = 0
+        self._since = 0  # frames since the detector last ran
         #: Whether the last call ran the detector (True) or followed the boxes (False).
         self.last_was_detection = False
 
@@ -142,24 +145,25 @@ class FollowingPersonDetector:
 
         _check_image(image)
         gray = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
-        restart = self._gray is None or self._gray.shape != gray.shape
-        due = restart or self._frame % self.detect_every == 0
-        if not due:
+        followed: list[_Followed] = []
+        lost = False
+        if self._gray is not None and self._gray.shape == gray.shape:
             moved = follow_boxes(self._gray, gray, [f.detection.box for f in self._followed])
-            self._followed = [_Followed(Detection(box, f.detection.score), f.unseen)
-                              for f, box in zip(self._followed, moved) if box is not None]
+            followed = [_Followed(Detection(box, f.detection.score), f.unseen)
+                        for f, box in zip(self._followed, moved) if box is not None]
+            lost = len(followed) < len(self._followed)
+            due = lost or self._since + 1 >= self.detect_every
         else:
-            if not restart and self._followed:  # carry the boxes to this frame first
-                moved = follow_boxes(self._gray, gray, [f.detection.box for f in self._followed])
-                followed = [_Followed(Detection(box, f.detection.score), f.unseen)
-                            for f, box in zip(self._followed, moved) if box is not None]
-            else:
-                followed = []
+            due = True
+        if due:  # a box the flow lost (hidden, or the view changed) is looked for at once
             self._followed = self._merge(followed, self.detector.detect(image),
                                          image.shape[1], image.shape[0])
+            self._since = 0
+        else:
+            self._followed = followed
+            self._since += 1
         self.last_was_detection = due
         self._gray = gray
-        self._frame = 1 if restart else self._frame + 1
         kept: list[Detection] = []
         for f in sorted(self._followed, key=lambda f: -f.detection.score):
             if all(_iou(f.detection.box, k.box) <= MATCH_IOU for k in kept):

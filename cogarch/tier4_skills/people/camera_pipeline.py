@@ -24,12 +24,13 @@ FACE_SEARCH_MODES = ("people", "frame")
 #: 1 / FACE_TRACK_SCALE to FACE_TRACK_SCALE times its width, in a window FACE_TRACK_MARGIN
 #: face widths wider on each side: at 10 fps a walking person's face moves a few pixels and
 #: barely changes size, and this costs a small share of a search of the whole head region.
-#: Half a face width lost faces the cascade still saw in the head region (it wants several
-#: overlapping windows round a face, which a tight window cuts off): on the benchmark's three
-#: walking people 10 whole-region searches in 54 frames at 0.5, none at 0.75 (1.5-2.3 ms a
-#: face against 40-55 ms for the whole region, measured in the same run).
+#: The cascade can miss a face in that window that it sees in the head region (where the
+#: window starts changes its scan grid): on the benchmark's three walking people it did in
+#: 10 of 54 frames. Before the whole head region (40-55 ms a person, against 1-2 ms for the
+#: window), the face is looked for once more in a window FACE_TRACK_RETRY_MARGIN wider.
 FACE_TRACK_SCALE = 1.25
-FACE_TRACK_MARGIN = 0.75
+FACE_TRACK_MARGIN = 0.5
+FACE_TRACK_RETRY_MARGIN = 1.0
 #: ``face_recheck`` for a video stream (``cogarch perceive VIDEO``): a person whose face is
 #: not seen is searched whole every third frame (within 0.3 s at 10 fps).
 VIDEO_FACE_RECHECK = 3
@@ -132,6 +133,9 @@ class CameraPeoplePipeline:
             found: list[tuple[Box, float | None]] = []
             if last_face is not None:  # seen last frame: look round where it was
                 found = add(self._faces(gray, *_track_search(last_face)))
+                if not found:
+                    found = add(self._faces(gray, *_track_search(last_face,
+                                                                FACE_TRACK_RETRY_MARGIN)))
             if not found and (last_face is not None or age >= (self.face_recheck or 1)):
                 found = add(self._faces(gray, face_search_region(
                     person.box, self.head_fraction, self.max_face_fraction * person.width),
@@ -212,10 +216,10 @@ def _face_quality(detection: PersonDetection) -> dict[str, float]:
     return quality
 
 
-def _track_search(face: Box) -> tuple[Box, float, float]:
+def _track_search(face: Box, margin: float = FACE_TRACK_MARGIN) -> tuple[Box, float, float]:
     # Where, and at which sizes, to look for a face seen in the last frame.
     size = max(face[2] - face[0], face[3] - face[1])
-    grow = FACE_TRACK_MARGIN * size
+    grow = margin * size
     return ((face[0] - grow, face[1] - grow, face[2] + grow, face[3] + grow),
             size / FACE_TRACK_SCALE, size * FACE_TRACK_SCALE)
 

@@ -262,7 +262,8 @@ def opencv_net(model: torch.nn.Module, weights_path: Path | None = None) -> Any:
         difference = float(np.abs(np.asarray(net.forward()) - expected).max())
     except cv2.error as exc:
         raise CogarchError(f"OpenCV cannot run the exported mood network "
-                           f"({exported or 'in memory'}): {exc}") from exc
+                           f"({exported or 'in memory'}): {exc}; delete it to export it "
+                           "again, or use backend='torch'") from exc
     if difference > OPENCV_CHECK_TOLERANCE:
         raise CogarchError(f"the mood network in OpenCV ({exported or 'in memory'}) differs "
                            f"from torch by {difference:.2g} (allowed "
