@@ -42,10 +42,9 @@ def run(quick: bool = False) -> list[dict]:
     import torch
 
     from bench_perception import _models_cache
-    from cogarch.tier4_skills.people.box_following import (VIDEO_DETECT_EVERY,
-                                                           FollowingPersonDetector)
+    from cogarch.tier4_skills.people.box_following import VIDEO_DETECT_EVERY
+    from cogarch.tier4_skills.people.camera_pipeline import video_pipeline
     from cogarch.tier4_skills.people.models import fetch_models
-    from cogarch.tier4_skills.people.person_detector import SSDLitePersonDetector
     from cogarch.tier4_skills.people.scenes import walking_video
 
     torch.set_num_threads(1)
@@ -53,10 +52,11 @@ def run(quick: bool = False) -> list[dict]:
     cache = _models_cache()
     fetch_models(cache)
     videos, frames = (2, 40) if quick else (6, 60)
+    # The person detectors of the video pipeline as shipped, and with the network on every
+    # frame (detect_every=1: a far tile every second frame, as the video pipeline was before).
     variants = {
-        "default": lambda: FollowingPersonDetector(
-            SSDLitePersonDetector(cache, far_search="cycle", far_interval=1), VIDEO_DETECT_EVERY),
-        "before": lambda: SSDLitePersonDetector(cache, far_search="cycle", far_interval=2),
+        "default": lambda: video_pipeline(models_dir=cache).person_detector,
+        "before": lambda: video_pipeline(models_dir=cache, detect_every=1).person_detector,
     }
     # Per variant and height: found flags of every frame of every video, frames to the first
     # sighting of each video, boxes matching nobody.

@@ -80,18 +80,17 @@ def _three_people_video(frames: int) -> list[np.ndarray]:
     return out
 
 
-def _video_pipeline(cache: Path, *, detect_every: int, far_interval: int,
-                    face_recheck: int | None, mood_backend: str = "opencv"):  # type: ignore[no-untyped-def]
-    from cogarch.tier4_skills.people.box_following import FollowingPersonDetector
-    from cogarch.tier4_skills.people.camera_pipeline import CameraPeoplePipeline
+def _video_pipeline(cache: Path, *, detect_every: int | None = None,  # type: ignore[no-untyped-def]
+                    mood_backend: str = "opencv"):
+    """The video pipeline as shipped (camera_pipeline.video_pipeline) with this many frames
+    per person network run (None: its default), and the detector that runs the network."""
+    from cogarch.tier4_skills.people.camera_pipeline import video_pipeline
     from cogarch.tier4_skills.people.mood_detector import MoodDetector
-    from cogarch.tier4_skills.people.person_detector import make_person_detector
 
-    network = make_person_detector("ssdlite", models_dir=cache, far_search="cycle",
-                                   far_interval=far_interval)
-    detector = network if detect_every == 1 else FollowingPersonDetector(network, detect_every)
-    return CameraPeoplePipeline(detector, models_dir=cache, face_recheck=face_recheck,
-                                mood_detector=MoodDetector(cache, backend=mood_backend)), network
+    pipeline = video_pipeline(models_dir=cache, detect_every=detect_every,
+                              mood_detector=MoodDetector(cache, backend=mood_backend))
+    detector = pipeline.person_detector
+    return pipeline, getattr(detector, "detector", detector)
 
 
 def _mean_over_sweeps(pipeline, network, frames: list[np.ndarray],  # type: ignore[no-untyped-def]
@@ -193,13 +192,12 @@ def run(quick: bool = False) -> list[dict]:
 
     sweeps = 1 if quick else 3
     video = _three_people_video(160)
-    variants = {
-        "default": dict(detect_every=VIDEO_DETECT_EVERY, far_interval=1, face_recheck=3),
-        "before": dict(detect_every=1, far_interval=2, face_recheck=3, mood_backend="torch"),
-        "before, mood in OpenCV": dict(detect_every=1, far_interval=2, face_recheck=3),
-        "following, mood in torch": dict(detect_every=VIDEO_DETECT_EVERY, far_interval=1,
-                                         face_recheck=3, mood_backend="torch"),
-        "network every 2nd frame": dict(detect_every=2, far_interval=1, face_recheck=3),
+    variants: dict[str, dict] = {
+        "default": {},
+        "before": dict(detect_every=1, mood_backend="torch"),
+        "before, mood in OpenCV": dict(detect_every=1),
+        "following, mood in torch": dict(mood_backend="torch"),
+        "network every 2nd frame": dict(detect_every=2),
     }
     measured = {name: _mean_over_sweeps(*_video_pipeline(cache, **options), video, sweeps)
                 for name, options in variants.items()}

@@ -156,3 +156,23 @@ def test_the_exported_network_is_kept_and_checked(vision_models, tmp_path, monke
     with pytest.raises(CogarchError, match="onnx package"):
         MoodDetector(tmp_path)
     assert MoodDetector(tmp_path, backend="torch").backend == "torch"
+
+
+def test_the_video_pipeline_as_shipped(vision_models):  # noqa: F811
+    from cogarch.tier4_skills.people.box_following import (VIDEO_DETECT_EVERY,
+                                                           FollowingPersonDetector)
+    from cogarch.tier4_skills.people.camera_pipeline import video_pipeline
+    from cogarch.tier4_skills.people.person_detector import SSDLitePersonDetector
+
+    pipeline = video_pipeline(models_dir=vision_models)
+    following = pipeline.person_detector
+    assert isinstance(following, FollowingPersonDetector)
+    assert following.detect_every == VIDEO_DETECT_EVERY and pipeline.face_recheck == 3
+    assert (following.detector.far_search, following.detector.far_interval) == ("cycle", 1)
+    every_frame = video_pipeline(models_dir=vision_models, detect_every=1).person_detector
+    assert isinstance(every_frame, SSDLitePersonDetector) and every_frame.far_interval == 2
+    frame, _ = three_people_frame()
+    people = pipeline.detect(frame)
+    assert len(people) == 3 and all(p.mood is not None for p in people)
+    with pytest.raises(ValueError, match="detect_every"):
+        video_pipeline(models_dir=vision_models, detect_every=0)

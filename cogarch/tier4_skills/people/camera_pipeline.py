@@ -188,6 +188,46 @@ class CameraPeoplePipeline:
         return observations_from(detections, self.camera_frame, stamp, **extra)
 
 
+def video_pipeline(person_detector: PersonDetector | None = None, *,
+                   models_dir: str | os.PathLike[str] | None = None,
+                   detect_every: int | None = None, face_recheck: int | None = VIDEO_FACE_RECHECK,
+                   **options: Any) -> CameraPeoplePipeline:
+    """The camera pipeline set up for a video stream, as ``cogarch perceive VIDEO`` runs it.
+
+    The person detector runs on every ``detect_every``-th frame (default
+    :data:`~cogarch.tier4_skills.people.box_following.VIDEO_DETECT_EVERY`) and its boxes are
+    followed by optical flow between (``FollowingPersonDetector``); faces are followed from
+    frame to frame (``face_recheck``). The default detector is SSDLite reading one far tile on
+    each of its runs (one every :data:`VIDEO_FAR_INTERVAL` frames with ``detect_every=1``).
+
+    Args:
+        person_detector: the detector to run (default: SSDLite from ``models_dir`` as above).
+        models_dir: the models cache for the default detectors.
+        detect_every: frames per person detector run (1: on every frame, nothing followed).
+        face_recheck: see :class:`CameraPeoplePipeline`.
+        **options: passed on to :class:`CameraPeoplePipeline`.
+
+    Raises:
+        ModelsMissingError: a default detector's weights are not fetched yet.
+        ValueError: ``detect_every`` not a whole number >= 1.
+    """
+    from cogarch.tier4_skills.people.box_following import (VIDEO_DETECT_EVERY,
+                                                           FollowingPersonDetector)
+    from cogarch.tier4_skills.people.person_detector import VIDEO_FAR_INTERVAL
+
+    every = VIDEO_DETECT_EVERY if detect_every is None else detect_every
+    if int(every) != every or every < 1:
+        raise ValueError(f"detect_every must be a whole number >= 1, got {every}")
+    if person_detector is None:
+        person_detector = make_person_detector(
+            "ssdlite", models_dir=models_dir, far_search="cycle",
+            far_interval=1 if every > 1 else VIDEO_FAR_INTERVAL)
+    if every > 1:
+        person_detector = FollowingPersonDetector(person_detector, int(every))
+    return CameraPeoplePipeline(person_detector, models_dir=models_dir,
+                                face_recheck=face_recheck, **options)
+
+
 def observations_from(detections: list[PersonDetection], frame: str, stamp: float,
                       **extra: Any) -> list[PersonObservation]:
     """People observations (what the tracker reads) from the detections that have a 3D point.

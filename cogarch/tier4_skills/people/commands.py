@@ -95,10 +95,8 @@ def run_models_status(args: argparse.Namespace) -> int:
 
 
 def run_perceive(args: argparse.Namespace) -> int:
-    from cogarch.tier4_skills.people.camera_pipeline import (VIDEO_FACE_RECHECK,
-                                                             CameraPeoplePipeline)
-    from cogarch.tier4_skills.people.box_following import (VIDEO_DETECT_EVERY,
-                                                           FollowingPersonDetector)
+    from cogarch.tier4_skills.people.box_following import VIDEO_DETECT_EVERY
+    from cogarch.tier4_skills.people.camera_pipeline import CameraPeoplePipeline, video_pipeline
     from cogarch.tier4_skills.people.person_detector import (VIDEO_FAR_INTERVAL,
                                                              make_person_detector)
 
@@ -129,13 +127,14 @@ def run_perceive(args: argparse.Namespace) -> int:
         # The network runs on a third of the frames: a far tile on each of its runs.
         options["far_interval"] = 1
     detector = make_person_detector(args.detector, **options)
-    if video and detect_every > 1:
-        # Consecutive frames: people boxes are followed by optical flow between network runs.
-        detector = FollowingPersonDetector(detector, detect_every)
-    # A video's frames follow one another: a face seen is followed rather than searched for.
-    pipeline = CameraPeoplePipeline(detector,
-                                    models_dir=args.models_dir, face_search=args.face_search,
-                                    face_recheck=VIDEO_FACE_RECHECK if video else None)
+    if video:
+        # Consecutive frames: people boxes are followed by optical flow between network runs,
+        # and a face seen is followed rather than searched for.
+        pipeline = video_pipeline(detector, models_dir=args.models_dir,
+                                  detect_every=detect_every, face_search=args.face_search)
+    else:
+        pipeline = CameraPeoplePipeline(detector, models_dir=args.models_dir,
+                                        face_search=args.face_search)
     records: list[dict[str, Any]] = []
     failed: list[str] = []
     if source.is_dir():

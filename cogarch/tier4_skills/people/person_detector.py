@@ -73,10 +73,11 @@ MAX_VIEW_ASPECT = 4 / 3
 #: The SSD graph keeps nothing under this score (its post-processing threshold), so a lower
 #: ``score_threshold`` would change nothing.
 SSDLITE_SCORE_FLOOR = 0.3
-#: Frames per far tile on a video stream (``far_search="cycle"``): a far tile on every frame
-#: doubles the network's work per frame; every second frame adds half, which keeps a 640 x 480
-#: frame within the 10 fps budget (docs/people.md, Speed) while a sweep of the nine far tiles
-#: takes 18 frames (1.8 s at 10 fps), within the tracker's 2 s before it forgets someone.
+#: Frames per far tile on a video stream (``far_search="cycle"``) when the network runs on
+#: every frame (``video_pipeline(detect_every=1)``): a far tile on every frame doubles the
+#: network's work per frame, every second frame adds half; a sweep of the nine far tiles takes
+#: 18 frames. The default video pipeline runs the network on every third frame only, with a
+#: far tile on each run, and follows boxes between (box_following.py).
 VIDEO_FAR_INTERVAL = 2
 #: Share of a re-read tile's side that the box re-read fills: on the benchmark's scenes the
 #: network found 93-100 % of people in a tile 1.2 times their height (see the class notes).
