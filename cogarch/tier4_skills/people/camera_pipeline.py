@@ -24,8 +24,13 @@ FACE_SEARCH_MODES = ("people", "frame")
 #: 1 / FACE_TRACK_SCALE to FACE_TRACK_SCALE times its width, in a window FACE_TRACK_MARGIN
 #: face widths wider on each side: at 10 fps a walking person's face moves a few pixels and
 #: barely changes size, and this costs a small share of a search of the whole head region.
+#: The cascade can miss a face in that window that it sees in the head region (where the
+#: window starts changes its scan grid): on the benchmark's three walking people it did in
+#: 10 of 54 frames. Before the whole head region (40-55 ms a person, against 1-2 ms for the
+#: window), the face is looked for once more in a window FACE_TRACK_RETRY_MARGIN wider.
 FACE_TRACK_SCALE = 1.25
 FACE_TRACK_MARGIN = 0.5
+FACE_TRACK_RETRY_MARGIN = 1.0
 #: ``face_recheck`` for a video stream (``cogarch perceive VIDEO``): a person whose face is
 #: not seen is searched whole every third frame (within 0.3 s at 10 fps).
 VIDEO_FACE_RECHECK = 3
@@ -128,6 +133,9 @@ class CameraPeoplePipeline:
             found: list[tuple[Box, float | None]] = []
             if last_face is not None:  # seen last frame: look round where it was
                 found = add(self._faces(gray, *_track_search(last_face)))
+                if not found:
+                    found = add(self._faces(gray, *_track_search(last_face,
+                                                                FACE_TRACK_RETRY_MARGIN)))
             if not found and (last_face is not None or age >= (self.face_recheck or 1)):
                 found = add(self._faces(gray, face_search_region(
                     person.box, self.head_fraction, self.max_face_fraction * person.width),
@@ -180,6 +188,46 @@ class CameraPeoplePipeline:
         return observations_from(detections, self.camera_frame, stamp, **extra)
 
 
+def video_pipeline(person_detector: PersonDetector | None = None, *,
+                   models_dir: str | os.PathLike[str] | None = None,
+                   detect_every: int | None = None, face_recheck: int | None = VIDEO_FACE_RECHECK,
+                   **options: Any) -> CameraPeoplePipeline:
+    """The camera pipeline set up for a video stream, as ``cogarch perceive VIDEO`` runs it.
+
+    The person detector runs on every ``detect_every``-th frame (default
+    :data:`~cogarch.tier4_skills.people.box_following.VIDEO_DETECT_EVERY`) and its boxes are
+    followed by optical flow between (``FollowingPersonDetector``); faces are followed from
+    frame to frame (``face_recheck``). The default detector is SSDLite reading one far tile on
+    each of its runs (one every :data:`VIDEO_FAR_INTERVAL` frames with ``detect_every=1``).
+
+    Args:
+        person_detector: the detector to run (default: SSDLite from ``models_dir`` as above).
+        models_dir: the models cache for the default detectors.
+        detect_every: frames per person detector run (1: on every frame, nothing followed).
+        face_recheck: see :class:`CameraPeoplePipeline`.
+        **options: passed on to :class:`CameraPeoplePipeline`.
+
+    Raises:
+        ModelsMissingError: a default detector's weights are not fetched yet.
+        ValueError: ``detect_every`` not a whole number >= 1.
+    """
+    from cogarch.tier4_skills.people.box_following import (VIDEO_DETECT_EVERY,
+                                                           FollowingPersonDetector)
+    from cogarch.tier4_skills.people.person_detector import VIDEO_FAR_INTERVAL
+
+    every = VIDEO_DETECT_EVERY if detect_every is None else detect_every
+    if int(every) != every or every < 1:
+        raise ValueError(f"detect_every must be a whole number >= 1, got {every}")
+    if person_detector is None:
+        person_detector = make_person_detector(
+            "ssdlite", models_dir=models_dir, far_search="cycle",
+            far_interval=1 if every > 1 else VIDEO_FAR_INTERVAL)
+    if every > 1:
+        person_detector = FollowingPersonDetector(person_detector, int(every))
+    return CameraPeoplePipeline(person_detector, models_dir=models_dir,
+                                face_recheck=face_recheck, **options)
+
+
 def observations_from(detections: list[PersonDetection], frame: str, stamp: float,
                       **extra: Any) -> list[PersonObservation]:
     """People observations (what the tracker reads) from the detections that have a 3D point.
@@ -208,10 +256,10 @@ def _face_quality(detection: PersonDetection) -> dict[str, float]:
     return quality
 
 
-def _track_search(face: Box) -> tuple[Box, float, float]:
+def _track_search(face: Box, margin: float = FACE_TRACK_MARGIN) -> tuple[Box, float, float]:
     # Where, and at which sizes, to look for a face seen in the last frame.
     size = max(face[2] - face[0], face[3] - face[1])
-    grow = FACE_TRACK_MARGIN * size
+    grow = margin * size
     return ((face[0] - grow, face[1] - grow, face[2] + grow, face[3] + grow),
             size / FACE_TRACK_SCALE, size * FACE_TRACK_SCALE)
 
