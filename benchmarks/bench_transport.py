@@ -116,6 +116,22 @@ def _wait_connected(bus: Any, timeout: float = 10.0) -> None:
         time.sleep(0.01)
 
 
+def _follow(replica: Any, done: Any, switched: Any, timeout: float) -> None:
+    """Apply the owner's changes until ``done()`` (at most ``timeout`` s): first the runtime's
+    way, by this (main) thread woken by an arrival; once ``switched()``, on the transport's
+    thread as each arrives."""
+    deadline = time.monotonic() + timeout
+    while not done() and time.monotonic() < deadline:
+        if switched() and not replica.feed.apply_on_arrival:
+            replica.poll()
+            replica.feed.apply_on_arrival = True
+        if replica.feed.apply_on_arrival:
+            time.sleep(0.05)
+        else:
+            replica.feed.wait(0.05)
+            replica.poll()
+
+
 def replica_main(port: int, tls_dir: str | None) -> None:
     """The second process: mirror graph 'bench', take raw puts, report what was measured."""
     from cogarch.transport.zenoh_session import ZenohBus
@@ -139,18 +155,7 @@ def replica_main(port: int, tls_dir: str | None) -> None:
             print(json.dumps({"error": "replica never synced"}), flush=True)
             return
         print(json.dumps({"event": "synced"}), flush=True)
-        deadline = time.monotonic() + 120.0
-        # First the runtime's way: changes applied by this (main) thread, woken by an arrival;
-        # after the "switch" update, on the transport's thread as each arrives.
-        while not recorder.done and time.monotonic() < deadline:
-            if recorder.switched and not replica.feed.apply_on_arrival:
-                replica.poll()
-                replica.feed.apply_on_arrival = True
-            if replica.feed.apply_on_arrival:
-                time.sleep(0.05)
-            else:
-                replica.feed.wait(0.05)
-                replica.poll()
+        _follow(replica, lambda: recorder.done, lambda: recorder.switched, 120.0)
         print(json.dumps({"event": "done", "latencies_ns": recorder.latencies_ns,
                           "counts": recorder.counts, "last_ns": recorder.last_ns,
                           "cpu": recorder.cpu,
@@ -236,16 +241,7 @@ def breakdown_main(port: int, tls_dir: str | None) -> None:
             print(json.dumps({"error": "replica never synced"}), flush=True)
             return
         print(json.dumps({"event": "synced"}), flush=True)
-        deadline = time.monotonic() + 60.0
-        while not state["done"] and time.monotonic() < deadline:
-            if state["switched"] and not replica.feed.apply_on_arrival:
-                replica.poll()
-                replica.feed.apply_on_arrival = True
-            if replica.feed.apply_on_arrival:
-                time.sleep(0.05)
-            else:
-                replica.feed.wait(0.05)
-                replica.poll()
+        _follow(replica, lambda: state["done"], lambda: state["switched"], 60.0)
         print(json.dumps({"by_seq": stamps["by_seq"], "applied": applied}), flush=True)
 
 
