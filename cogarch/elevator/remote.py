@@ -23,8 +23,6 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, TextIO
 
-from cogarch.errors import ConfigError
-
 
 @dataclass
 class RemoteChallengeResult:
@@ -109,11 +107,7 @@ def run_challenge_on_robot(path: str | Path, link: Any, out: str | Path | None =
     from cogarch.elevator.world import load_config
 
     started = time.perf_counter()
-    config = load_config(path)
-    if time_limit is not None:
-        if not time_limit > 0:
-            raise ConfigError(f"the time limit must be > 0 s, got {time_limit}", key="time_limit")
-        config = replace(config, time_limit=float(time_limit))
+    config = load_config(path, time_limit)
     runtime, machine = build_remote_runtime(config, link, echo)
     if echo is not None:
         print(f"cogarch run: {config.directory} on a {link.kind.upper()} robot "

@@ -15,7 +15,7 @@ import math
 import sys
 import time
 import traceback
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -346,11 +346,7 @@ def run_challenge(path: str | Path, seed: int = 0, out: str | Path | None = None
         ConfigError: bad input files (before anything runs).
     """
     started = time.perf_counter()
-    config = load_config(path)
-    if time_limit is not None:
-        if not time_limit > 0:
-            raise ConfigError(f"the time limit must be > 0 s, got {time_limit}", key="time_limit")
-        config = replace(config, time_limit=float(time_limit))
+    config = load_config(path, time_limit)
     sworld = build_world(config, seed, faults, world)
     runtime, world, machine = build_runtime(config, sworld, echo)
     split_run = None

@@ -170,12 +170,18 @@ def _fault_list(node: Located) -> tuple[str, ...]:
     return tuple(item.choice(tuple(FAULTS)) for item in node.items())
 
 
-def load_config(path: str | Path) -> ChallengeConfig:
-    """Read a challenge: a directory with ``config.yaml``, or the config file itself.
+def load_config(path: str | Path, time_limit: float | None = None) -> ChallengeConfig:
+    """Read a challenge: a directory with ``config.yaml``, or the config file itself;
+    ``time_limit`` (s, > 0) replaces the config's own when given.
 
     Raises:
-        ConfigError: naming the file, line and key of the first problem.
+        ConfigError: naming the file, line and key of the first problem, or a time limit
+            that is not > 0.
     """
+    if time_limit is not None:
+        if not time_limit > 0:
+            raise ConfigError(f"the time limit must be > 0 s, got {time_limit}", key="time_limit")
+        return replace(load_config(path), time_limit=float(time_limit))
     path = Path(path)
     if path.is_dir():
         path = path / "config.yaml"
