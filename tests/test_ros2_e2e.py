@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -15,17 +14,12 @@ import pytest
 
 pytest.importorskip("cyclonedds", reason="ROS 2 over DDS needs cyclonedds (the ros extra)")
 
+from served_challenge import env as _env  # noqa: E402
 from test_ros2_dds import domain  # noqa: E402
 
 from cogarch.mission_runner import run_mission_on_scenario  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-
-def _env() -> dict[str, str]:
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
-    return env
-
 
 def serve_and_run(tmp_path: Path, mission: Path, scenario: Path, rate: float,
                   time_limit: float, extra: tuple[str, ...] = (), d: int | None = None
