@@ -50,6 +50,11 @@ def _line(obj: object) -> int:
         return 0
 
 
+#: The folder that holds the ``cogarch`` package, with a trailing separator: a default path
+#: inside the package is shown from ``cogarch/`` on.
+_PACKAGE_ROOT = str(Path(__file__).resolve().parent.parent) + "/"
+
+
 def signature(obj: object, drop_self: bool = True) -> str:
     try:
         sig = inspect.signature(obj)  # type: ignore[arg-type]
@@ -61,7 +66,9 @@ def signature(obj: object, drop_self: bool = True) -> str:
     text = str(sig.replace(parameters=params, return_annotation=inspect.Signature.empty))
     # Postponed annotations are strings: show them as written, without quotes.
     text = re.sub(r"(: |\[|, )'([^'=]*)'", r"\1\2", text)
-    # Object reprs carry memory addresses: they would change the file on every run.
+    # Object reprs carry memory addresses, and default paths the checkout's location: either
+    # would make the file differ between machines and runs.
+    text = text.replace(_PACKAGE_ROOT, "")
     return re.sub(r" at 0x[0-9a-f]+", "", text)
 
 
