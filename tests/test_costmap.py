@@ -268,3 +268,6 @@ def test_cogarch_costmap_draws_a_map_with_people_and_a_plan(corpus, where, name,
     assert main(["costmap", str(corpus(where) / name), "--person", "0", "0", "grumpy",
                  "--out", str(out)]) == 2
     assert "unknown mood 'grumpy'" in capsys.readouterr().err
+    assert main(["costmap", str(corpus(where) / name), "--person", "inf", "0", "negative",
+                 "--out", str(out)]) == 2
+    assert "X and Y must be finite numbers, got 'inf' '0'" in capsys.readouterr().err

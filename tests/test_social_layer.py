@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -340,3 +341,42 @@ def test_the_compiled_pass_writes_what_stamping_each_person_writes(seed) -> None
             assert np.array_equal(record.below[window.slices][expected_raised], expected_below)
             compared += 1
     assert compared == 36
+
+
+@pytest.mark.parametrize("layer_type", [SocialLayer, ProxemicLayer])
+@pytest.mark.parametrize("person, wrong", [
+    (Person("p", math.inf, 0.0), "position (inf, 0.0) is not finite"),
+    (Person("p", 0.0, math.nan), "position (0.0, nan) is not finite"),
+    (Person("p", 0.0, 0.0, vx=math.inf), "velocity (inf, 0.0) is not finite"),
+    (Person("p", 0.0, 0.0, vx=1e9), "speed 1e+09 m/s is over 12.5 m/s"),
+])
+def test_a_layer_refuses_a_person_it_cannot_draw_by_name(layer_type, person, wrong) -> None:
+    # These used to end in OverflowError (infinite position), MemoryError (a 77 TiB kernel
+    # for 1e9 m/s) or, for NaN, a zone silently missing.
+    layer = layer_type()
+    costmap_with(layer)
+    with pytest.raises(ValueError, match=rf"person 'p': {re.escape(wrong)}"):
+        layer.set_people([Person("ok", 1.0, 1.0), person])
+
+
+def test_the_graph_passes_no_person_a_layer_cannot_draw_and_says_so_once(caplog) -> None:
+    graph = KnowledgeGraph()
+    graph.add_node("lost", "person")
+    graph.set_transform("map", "lost", Transform.from_2d(math.inf, 0.0, 0.0))
+    graph.add_node("glitch", "person", velocity=[1e6, 0.0])
+    graph.set_transform("map", "glitch", Transform.from_2d(1.0, 0.0, 0.0))
+    graph.add_node("walker", "person", velocity=[1.2, 0.0])
+    graph.set_transform("map", "walker", Transform.from_2d(2.0, 0.0, 0.0))
+    with caplog.at_level("WARNING", logger="cogarch.tier4_skills.navigation.people"):
+        people = people_from_graph(graph)
+        people_from_graph(graph)  # the next tick: no second warning
+    assert [(p.id, p.vx) for p in people] == [("glitch", 0.0), ("walker", 1.2)]
+    warnings = [r.getMessage() for r in caplog.records]
+    assert len(warnings) == 2, warnings
+    assert "'lost'" in warnings[0] and "skipped" in warnings[0]
+    assert "'glitch'" in warnings[1] and "taken as still" in warnings[1]
+    layer = SocialLayer()
+    costmap = costmap_with(layer)
+    layer.set_people(people)
+    costmap.update(0.0, 0.0)
+    assert costmap.master.cost_at(1.0, 0.0) > 0

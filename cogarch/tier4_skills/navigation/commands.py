@@ -53,10 +53,14 @@ def _run(args: argparse.Namespace) -> int:
             raise ConfigError(f"unknown mood {mood!r}; expected one of {', '.join(MOODS)}",
                               key=f"--person[{i}]")
         try:
-            people.append(Person(f"person_{i + 1}", float(x), float(y), mood=mood))
+            person = Person(f"person_{i + 1}", float(x), float(y), mood=mood)
         except ValueError:
             raise ConfigError(f"X and Y must be numbers, got {x!r} {y!r}",
                               key=f"--person[{i}]") from None
+        if person.problem() is not None:
+            raise ConfigError(f"X and Y must be finite numbers, got {x!r} {y!r}",
+                              key=f"--person[{i}]")
+        people.append(person)
     occupancy = load_map(args.map_yaml)
     costmap = config.make_costmap("global_costmap", occupancy)
     for layer in costmap.layers:

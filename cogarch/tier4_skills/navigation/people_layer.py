@@ -71,8 +71,17 @@ class PeopleLayer(Layer):
         raise NotImplementedError
 
     def set_people(self, people: Iterable[Person]) -> None:
-        """The people to draw from now on; the zones of those gone are cleared at the update."""
+        """The people to draw from now on; the zones of those gone are cleared at the update.
+
+        Raises:
+            ValueError: a person whose zone cannot be drawn (:meth:`Person.problem`: a
+                position or velocity that is not finite, a speed no person has), named.
+        """
         people = list(people)
+        for person in people:
+            problem = person.problem()
+            if problem is not None:
+                raise ValueError(f"{self.name}: person {person.id!r}: {problem}")
         if people != self.people:
             self.people = people
             self._changed = True
