@@ -84,6 +84,14 @@ log = logging.getLogger(__name__)
 Check = Callable[[Any], "str | None"]
 
 
+#: A snapshot is answered in parts of about this many bytes (an adapter with
+#: ``snapshot_parts``): no message of unbounded size, and the follower decodes and checks each
+#: part while the next ones travel.
+SNAPSHOT_PART_BYTES = 512 * 1024
+
+#: Most parts one snapshot may have (a follower refuses more: 4 GB at the size above).
+MAX_PARTS = 8192
+
 #: A snapshot reply at least this large is decoded and loaded with the garbage collector paused.
 LARGE_SNAPSHOT = 256 * 1024
 
@@ -114,6 +122,35 @@ def _gc_paused() -> Iterator[None]:
             _gc_pauses -= 1
             if _gc_pauses == 0 and _gc_was_enabled:
                 gc.enable()
+
+
+def merge_parts(parts: list[dict[str, Any]]) -> dict[str, Any]:
+    """The state a snapshot's parts describe together: each member that is an object is the
+    union of the parts' (``nodes``), each list their concatenation (``arcs``), in order.
+
+    Raises:
+        ValueError: a member that is an object in one part and not in another, or another
+            value (a number, a string) that differs between parts.
+    """
+    if len(parts) == 1:
+        return parts[0]
+    state = dict(parts[0])
+    for part in parts[1:]:
+        for key, value in part.items():
+            mine = state.get(key)
+            if key not in state:
+                state[key] = value
+            elif type(mine) is dict and type(value) is dict:
+                if mine is parts[0].get(key):
+                    mine = state[key] = dict(mine)
+                mine.update(value)
+            elif type(mine) is list and type(value) is list:
+                if mine is parts[0].get(key):
+                    mine = state[key] = list(mine)
+                mine.extend(value)
+            elif mine != value:
+                raise ValueError(f"member '{key}' differs between the parts")
+    return state
 
 
 def feed_keys(topic: str) -> tuple[str, str, str]:
@@ -161,8 +198,9 @@ class ChangeFeed:
         seq: the number of the last change sent (counts up from 0 within the run).
     """
 
-    def __init__(self, bus: Bus, topic: str, snapshot: Callable[[], str], *,
-                 announce_every: float | None = 0.5) -> None:
+    def __init__(self, bus: Bus, topic: str, snapshot: Callable[[], str | bytes], *,
+                 announce_every: float | None = 0.5,
+                 snapshot_parts: Callable[[int], list[bytes]] | None = None) -> None:
         self.topic = topic
         self._delta_key, snapshot_key, owner_key = feed_keys(topic)
         self._seq_key = _seq_key(topic)
@@ -171,9 +209,11 @@ class ChangeFeed:
         self.seq = 0
         self.lock = threading.RLock()
         self._snapshot = snapshot
+        self._snapshot_parts = snapshot_parts
         self._head = f'{{"w":"{self.run}","s":'
+        self._head_bytes = self._head.encode()
         self._sent = 0            # the last sequence number published (announced)
-        self._batch: list[str] | None = None  # changes waiting for the end of a batch
+        self._batch: list[bytes] | None = None  # changes waiting for the end of a batch
         self._batch_bytes = 0
         self._process_json = json.dumps(bus.process_id)
         self._handles = [bus.serve(snapshot_key, self._answer),
@@ -183,14 +223,17 @@ class ChangeFeed:
             threading.Thread(target=self._announce_loop, args=(announce_every,),
                              name=f"feed-{topic}-announce", daemon=True).start()
 
-    def send(self, change_json: str) -> int:
-        """Publish one change (JSON text), or add it to the open batch; returns its number."""
+    def send(self, change_json: str | bytes) -> int:
+        """Publish one change (JSON text, or its UTF-8 bytes), or add it to the open batch;
+        returns its number."""
+        if type(change_json) is str:
+            change_json = change_json.encode()
         with self.lock:
             self.seq += 1
             batch = self._batch
             if batch is None:
-                self.bus.publish(self._delta_key,
-                                 f'{self._head}{self.seq},"c":{change_json}}}'.encode())
+                self.bus.publish(self._delta_key, b"%s%d,\"c\":%s}" % (
+                    self._head_bytes, self.seq, change_json))
                 self._sent = self.seq
             else:
                 batch.append(change_json)
@@ -224,18 +267,27 @@ class ChangeFeed:
         if not batch:
             return
         first = self.seq - len(batch) + 1
-        self.bus.publish(self._delta_key,
-                         f'{self._head}{first},"b":[{",".join(batch)}]}}'.encode())
+        self.bus.publish(self._delta_key, b"%s%d,\"b\":[%s]}" % (
+            self._head_bytes, first, b",".join(batch)))
         self._sent = self.seq
         batch.clear()
         self._batch_bytes = 0
 
     def _answer(self, request: Request) -> None:
         try:
-            with self.lock:
-                payload = (f'{self._head}{self.seq},"p":{self._process_json},'
-                           f'"state":{self._snapshot()}}}')
-            request.reply(payload.encode())
+            with self.lock:  # the state and its number agree: built together, then sent
+                seq = self.seq
+                if self._snapshot_parts is not None:
+                    parts = self._snapshot_parts(SNAPSHOT_PART_BYTES)
+                else:
+                    state = self._snapshot()
+                    parts = [state.encode() if isinstance(state, str) else state]
+            if not 0 < len(parts) <= MAX_PARTS:
+                raise TransportError(f"a snapshot of {len(parts)} parts (1 to {MAX_PARTS})")
+            head = b'%s%d,"p":%s,"n":%d' % (self._head_bytes, seq, self._process_json.encode(),
+                                            len(parts))
+            for index, part in enumerate(parts):
+                request.reply(b'%s,"i":%d,"state":%s}' % (head, index, part))
         except Exception as exc:  # noqa: BLE001 - tell the follower instead of going silent
             log.exception("feed '%s': snapshot failed", self.topic)
             request.reply_error(f"feed '{self.topic}': snapshot failed: {exc!r}")
@@ -335,7 +387,11 @@ class FeedFollower:
         self._held: list[tuple[str, int, Any, int]] = []   # run, seq, change, digest
         self._inbox: deque[tuple[str, Any]] = deque()
         self._digests: list[tuple[int, int]] = [(-1, 0)] * _DIGESTS  # seq % N -> (seq, digest)
-        self._replies: list[tuple[str, int, Any, int]] = []  # run, seq, state, digest
+        # The snapshot parts received during the current query: (run, seq) -> {index: (part
+        # state, digest)}, and each snapshot's number of parts.
+        self._replies: dict[tuple[str, int], dict[int, tuple[Any, int]]] = {}
+        self._reply_parts: dict[tuple[str, int], int] = {}
+        self.abandoned = 0
         self._lock = threading.Lock()
         self._ready = threading.Condition(self._lock)
         #: Held while snapshots and changes are applied: taken before the inbox is emptied, so
@@ -494,13 +550,57 @@ class FeedFollower:
         return changes
 
     def _on_delta(self, payload: bytes) -> None:
-        decoded = self._decode(payload, "delta", None)
-        if decoded is None:
+        try:
+            message = from_json(payload)
+        except (ValueError, UnicodeDecodeError) as exc:
+            self._drop("malformed delta", f"not JSON: {exc}")
             return
-        run, first, message = decoded
+        if type(message) is dict:
+            # The hot path, one change of the followed writer: the same checks as below
+            # (header, then the adapter's check of the change) in one frame instead of four.
+            run, seq, change = message.get("w"), message.get("s"), message.get("c")
+            if run == self.writer and run is not None and type(seq) is int \
+                    and 0 <= seq <= MAX_SEQ and type(change) is dict:
+                check = self._check_change
+                reason = check(change) if check is not None else None
+                if reason is not None:
+                    self._drop("invalid change", f"seq {seq} of run {run}: {reason}")
+                elif not (self.apply_on_arrival and self._apply_next(run, seq, change, payload)):
+                    self._take(run, seq, [change], payload)
+                return
+        header = _header(message, None)
+        if isinstance(header, str):
+            self._drop("malformed delta", header)
+            return
+        run, first = header
         changes = self._changes(message, run, first)
-        if changes is None:
-            return
+        if changes is not None:
+            self._take(run, first, changes, payload)
+
+    def _apply_next(self, run: str, seq: int, change: Any, payload: bytes) -> bool:
+        """Apply the synced writer's next change right here, if nothing waits before it.
+
+        With ``apply_on_arrival``, the lowest latency: numbered, recorded (duplicates and
+        collisions are still recognised later) and applied without going through the inbox.
+        False when it is not simply the next one (held, a duplicate, a gap: the general path).
+        """
+        with self.apply_lock:  # before the lock, as poll: changes are applied in order
+            with self._lock:
+                if self._state != _SYNCED or seq != self.seq + 1 or self._inbox \
+                        or run != self.writer:
+                    return False
+                self.seq = seq
+                self._digests[seq % _DIGESTS] = (seq, hash(payload))
+                self._ready.notify_all()
+            try:
+                self._on_change(change)
+            except Exception as exc:  # noqa: BLE001 - one bad change must not stop it
+                self._error(f"applying a change raised {exc!r}")
+        return True
+
+    def _take(self, run: str, first: int, changes: list[Any], payload: bytes) -> None:
+        """Hold or queue checked ``changes`` numbered from ``first`` (gaps and duplicates
+        recognised), then apply them at once with ``apply_on_arrival``."""
         digest = hash(payload)
         need_snapshot = False
         collision = None
@@ -668,7 +768,7 @@ class FeedFollower:
                 return
             self._querying = True
             self._last_query = time.monotonic()
-            self._replies = []
+            self._replies, self._reply_parts = {}, {}
         try:
             self.bus.query(self._snapshot_key, on_reply=self._on_snapshot_reply,
                            on_error=lambda message: self._error(f"snapshot query: {message}"),
@@ -685,36 +785,74 @@ class FeedFollower:
             self._take_snapshot_reply(payload)
 
     def _take_snapshot_reply(self, payload: bytes) -> None:
+        """One part of a snapshot (``"i"`` of ``"n"``; a whole one has neither): decoded and
+        checked now, on arrival, while the next parts travel; kept until the query ends."""
         decoded = self._decode(payload, "snapshot", "state")
         if decoded is None:
             return
         run, seq, message = decoded
+        index, parts = message.get("i", 0), message.get("n", 1)
+        if type(parts) is not int or type(index) is not int or not 0 < parts <= MAX_PARTS \
+                or not 0 <= index < parts:
+            self._drop("malformed snapshot", f"part {index!r} of {parts!r} is not an integer "
+                                             f"in [0, n) with n in [1, {MAX_PARTS}]")
+            return
         state = message["state"]
         reason = "a state must be an object" if not isinstance(state, dict) else (
             self._check_state(state) if self._check_state is not None else None)
         if reason is not None:
-            self._drop("invalid snapshot", f"from run {run}: {reason}")
+            self._drop("invalid snapshot", f"part {index} of {parts} from run {run}: {reason}")
             return
+        digest = hash(payload)
+        collision = None
         with self._lock:
             if run != self.writer:
                 self.dropped["snapshot from a writer not followed"] += 1
                 return
-            self._replies.append((run, seq, state, hash(payload)))
+            key = (run, seq)
+            received = self._replies.setdefault(key, {})
+            known_parts = self._reply_parts.setdefault(key, parts)
+            known = received.get(index)
+            if known_parts != parts or (known is not None and known[1] != digest):
+                self.collisions += 1
+                self._replies[key] = {}  # both versions dropped: neither can be trusted
+                self._reply_parts[key] = -1
+                collision = (f"two different snapshot parts {index} for writer run {run} "
+                             f"('{self.writer_process}'), seq {seq}: another peer is using "
+                             f"its identity; none accepted")
+            elif known_parts > 0:
+                received[index] = (state, digest)
+        if collision is not None:
+            self._error(collision)
 
     def _on_query_done(self) -> None:
-        """The query is over: accept the followed writer's snapshot if it answered once."""
+        """The query is over: accept the followed writer's snapshot if it answered one whole.
+
+        Parts of a snapshot that did not all arrive are abandoned (counted in
+        :attr:`abandoned`); the next query asks for a fresh snapshot, with a new number.
+        """
         collision = None
         with self._lock:
             self._querying = False
-            replies, self._replies = self._replies, []
-            replies = [r for r in replies if r[0] == self.writer]
-            if len({r[3] for r in replies}) > 1:
+            replies, self._replies = self._replies, {}
+            counts, self._reply_parts = self._reply_parts, {}
+            whole = [(key, received) for key, received in replies.items()
+                     if key[0] == self.writer and counts.get(key, -1) == len(received) > 0]
+            self.abandoned += sum(1 for key, received in replies.items()
+                                  if received and counts.get(key, -1) != len(received))
+            if len(whole) > 1:
                 self.collisions += 1
-                collision = (f"{len(replies)} different snapshots answered for writer run "
+                collision = (f"{len(whole)} different snapshots answered for writer run "
                              f"{self.writer} ('{self.writer_process}'): another peer is using "
                              f"its identity; none accepted")
-            elif replies and self._state != _SYNCED:
-                self._accept_locked(replies[0][1], replies[0][2])
+            elif whole and self._state != _SYNCED:
+                (_, seq), received = whole[0]
+                try:
+                    state = merge_parts([received[i][0] for i in range(len(received))])
+                except ValueError as exc:
+                    collision = f"a snapshot's parts do not fit together: {exc}"
+                else:
+                    self._accept_locked(seq, state)
             self._ready.notify_all()  # let a waiting caller retry
         if collision is not None:
             self._error(collision)

@@ -34,7 +34,7 @@ from cogarch.knowledge_graph.graph import GraphError, GraphEvent, KnowledgeGraph
 from cogarch.knowledge_graph.transforms import Transform
 from cogarch.transport.bus import Bus, TransportError, check_name
 from cogarch.transport.change_feed import ChangeFeed, FeedReplica
-from cogarch.transport.wire_json import to_json
+from cogarch.transport.wire_json import to_json, to_json_bytes
 
 log = logging.getLogger(__name__)
 
@@ -94,24 +94,25 @@ class GraphPublisher:
         self.graph = graph
         self.name = name
         self.include = include
-        # What the replicas hold, already as JSON: id -> '"id":{attrs}' (the snapshot's entry),
-        # id -> type, arcs, child -> tf.
-        self._nodes: dict[str, str] = {}
-        self._ids: dict[str, str] = {}   # id -> its JSON, for the ids of nodes updated often
+        # What the replicas hold, already as JSON: id -> b'"id":{attrs}' (the snapshot's
+        # entry, UTF-8), id -> type, arcs, child -> tf.
+        self._nodes: dict[str, bytes] = {}
+        self._ids: dict[str, bytes] = {}   # id -> its JSON, for the ids of nodes updated often
         self._refs: dict[str, str] = {}
         self._arcs: set[tuple[str, str, str]] = set()
         self._tfs: dict[str, str] = {}
         self._parents: dict[str, str] = {}
         # The state so far, before the feed exists: its first snapshot must already hold it.
         for node_id in graph.nodes():
-            self._nodes[node_id] = \
-                f"{to_json(node_id)}:{self._encode_attrs(node_id, graph.node(node_id))}"
+            self._nodes[node_id] = b"%s:%s" % (
+                to_json_bytes(node_id), self._encode_attrs(node_id, graph.node(node_id)))
         for source, target, label in graph.arcs():
             self._arcs.add((source, target, label))
         for parent, child, transform, stamp in graph.transforms():
             self._tfs[child] = _tf_json(parent, child, transform, stamp)
             self._parents[child] = parent
-        self.feed = ChangeFeed(bus, graph_topic(name), self._snapshot)
+        self.feed = ChangeFeed(bus, graph_topic(name), self._snapshot,
+                               snapshot_parts=self._snapshot_parts)
         self._unsubscribe = graph.subscribe(self._on_event)
 
     @property
@@ -151,16 +152,16 @@ class GraphPublisher:
 
     def _node_update(self, node_id: str, attrs: dict[str, Any]) -> None:
         try:
-            attrs_json = to_json(attrs)
+            attrs_json = to_json_bytes(attrs)
         except (TypeError, ValueError):
             attrs_json = self._encode_attrs(node_id, attrs)  # raises, naming the attributes
         id_json = self._ids.get(node_id)
         if id_json is None:
-            id_json = self._ids[node_id] = to_json(node_id)
-        self._nodes[node_id] = f"{id_json}:{attrs_json}"
+            id_json = self._ids[node_id] = to_json_bytes(node_id)
+        self._nodes[node_id] = b"%s:%s" % (id_json, attrs_json)
         if self._refs:
             self._refs.pop(node_id, None)
-        self.feed.send(f'{{"k":"node","id":{id_json},"a":{attrs_json}}}')
+        self.feed.send(b'{"k":"node","id":%s,"a":%s}' % (id_json, attrs_json))
 
     def _node_event(self, event: GraphEvent) -> None:
         node_id = event.node
@@ -172,10 +173,10 @@ class GraphPublisher:
             self.feed.send(f'{{"k":"node-","id":{to_json(node_id)}}}')
             return
         attrs = self._encode_attrs(node_id, event.attrs)
-        id_json = to_json(node_id)
-        self._nodes[node_id] = f"{id_json}:{attrs}"
+        id_json = to_json_bytes(node_id)
+        self._nodes[node_id] = b"%s:%s" % (id_json, attrs)
         self._refs.pop(node_id, None)
-        self.feed.send(f'{{"k":"node","id":{id_json},"a":{attrs}}}')
+        self.feed.send(b'{"k":"node","id":%s,"a":%s}' % (id_json, attrs))
 
     def _arc_event(self, event: GraphEvent) -> None:
         arc = (str(event.source), str(event.target), str(event.label))
@@ -210,21 +211,50 @@ class GraphPublisher:
                 self._refs[node_id] = node_type
                 self.feed.send(f'{{"k":"ref","id":{to_json(node_id)},"t":{node_type}}}')
 
-    def _encode_attrs(self, node_id: str, attrs: dict[str, Any]) -> str:
+    def _encode_attrs(self, node_id: str, attrs: dict[str, Any]) -> bytes:
         try:
-            return to_json(attrs)
+            return to_json_bytes(attrs)
         except (TypeError, ValueError) as exc:
             bad = [k for k, v in attrs.items() if not _encodes(v)]
             raise TransportError(
                 f"graph '{self.name}': node '{node_id}' attribute(s) {bad} cannot be "
                 f"replicated: {exc}") from None
 
-    def _snapshot(self) -> str:
-        nodes = ",".join(self._nodes.values())
-        refs = ",".join(f"{to_json(k)}:{v}" for k, v in self._refs.items())
-        arcs = to_json(sorted(self._arcs))
-        tfs = ",".join(self._tfs.values())
-        return f'{{"nodes":{{{nodes}}},"refs":{{{refs}}},"arcs":{arcs},"tfs":[{tfs}]}}'
+    def _snapshot(self) -> bytes:
+        """The whole state as one JSON object (UTF-8)."""
+        return b"".join(self._snapshot_parts(None))
+
+    def _snapshot_parts(self, part_bytes: int | None) -> list[bytes]:
+        """The state in parts of about ``part_bytes`` (None: one part), each a state of its own
+        (``nodes``, ``refs``, ``arcs``, ``tfs``), together the whole (``merge_parts``).
+
+        The nodes are cut into parts at entry boundaries; the references, arcs and transforms
+        (a few per node at most) go into the last part. Built from the JSON kept per node: no
+        node is encoded again.
+        """
+        refs = ",".join(f"{to_json(k)}:{v}" for k, v in self._refs.items()).encode()
+        arcs = to_json_bytes(sorted(self._arcs))
+        tfs = ",".join(self._tfs.values()).encode()
+        entries = list(self._nodes.values())
+        cuts = [0]
+        if part_bytes is not None:
+            size = 0
+            for index, entry in enumerate(entries):
+                size += len(entry) + 1
+                if size >= part_bytes:
+                    cuts.append(index + 1)
+                    size = 0
+        if cuts[-1] != len(entries) or len(cuts) == 1:
+            cuts.append(len(entries))
+        parts = []
+        for k in range(len(cuts) - 1):
+            nodes = b",".join(entries[cuts[k]:cuts[k + 1]])
+            if k < len(cuts) - 2:
+                parts.append(b'{"nodes":{%s},"refs":{},"arcs":[],"tfs":[]}' % nodes)
+            else:
+                parts.append(b'{"nodes":{%s},"refs":{%s},"arcs":%s,"tfs":[%s]}'
+                             % (nodes, refs, arcs, tfs))
+        return parts
 
 
 def _encodes(value: Any) -> bool:

@@ -57,6 +57,16 @@ def to_json(value: Any) -> str:
     return _ENCODER.encode(value)
 
 
+def to_json_bytes(value: Any) -> bytes:
+    """:func:`to_json` as UTF-8 bytes (what goes on the wire: no decode and encode again)."""
+    if orjson is not None:
+        try:
+            return orjson.dumps(value, default=_plain, option=_OPTIONS)
+        except orjson.JSONEncodeError:
+            pass
+    return _ENCODER.encode(value).encode()
+
+
 def from_json(payload: bytes | str) -> Any:
     """The value of JSON text.
 

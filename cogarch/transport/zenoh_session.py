@@ -28,6 +28,9 @@ from cogarch.transport.bus import (Handle, RequestHandler, SampleCallback, Trans
                                    check_key, check_name, default_process_id, new_run_id,
                                    process_token)
 
+#: Most keys a bus keeps a declared zenoh publisher for (further keys use ``session.put``).
+_MAX_PUBLISHERS = 256
+
 #: zenoh's own default port, used when a locator names none.
 DEFAULT_PORT = 7447
 
@@ -265,6 +268,7 @@ class ZenohBus:
                                  f"{self.settings.listen} and connecting to "
                                  f"{self.settings.connect}: {exc}") from exc
         self._handles: list[_ZenohHandle] = []
+        self._publishers: dict[str, Any] = {}  # key -> zenoh.Publisher (see publish)
         self._lock = threading.Lock()
         self._closed = False
         with _open_lock:
@@ -273,9 +277,29 @@ class ZenohBus:
 
     # -------------------------------------------------------------------------- messages
     def publish(self, key: str, payload: bytes) -> None:
+        # A declared publisher per key (the first _MAX_PUBLISHERS keys): its key expression is
+        # resolved and routed once, not on every put; across processes at 1,000/s that was
+        # 20-60 us of the median latency (benchmarks/bench_transport.py, raw zenoh rows).
+        # Congestion control stays zenoh's default, DROP: a frozen peer must not stall this
+        # process (BLOCK would hold every put for seconds); change feeds detect a dropped delta
+        # and resynchronise. Not ``express``: it measured no lower latency and costs batching.
+        publisher = self._publishers.get(key)
+        if publisher is not None:
+            try:
+                publisher.put(payload)
+            except self._zenoh.ZError:
+                self._check_open()  # closed meanwhile by another thread: say so
+                raise
+            return
         self._check_open()
-        # zenoh's default, DROP: a frozen peer must not stall this process (BLOCK would hold
-        # every put for seconds); change feeds detect a dropped delta and resynchronise.
+        if len(self._publishers) < _MAX_PUBLISHERS:
+            with self._lock:
+                publisher = self._publishers.get(key)
+                if publisher is None:
+                    publisher = self._session.declare_publisher(key)
+                    self._publishers[key] = publisher
+            publisher.put(payload)
+            return
         self._session.put(key, payload)
 
     def subscribe(self, key_expr: str, callback: SampleCallback) -> Handle:
@@ -305,7 +329,11 @@ class ZenohBus:
                 on_error(reply.err.payload.to_string())
 
         handler = self._zenoh.handlers.Callback(on_answer, on_done)
-        self._session.get(key_expr, handler, payload=payload or None, timeout=timeout)
+        # Every reply as it comes (zenoh's default would keep the latest per key and hold
+        # replies until the query ends): a snapshot in parts is decoded part by part while
+        # the next travel, and the in-process bus behaves the same.
+        self._session.get(key_expr, handler, payload=payload or None, timeout=timeout,
+                          consolidation=self._zenoh.ConsolidationMode.NONE)
 
     # ------------------------------------------------------------------------ liveliness
     def declare_token(self, key: str) -> Handle:
@@ -333,6 +361,12 @@ class ZenohBus:
                 return
             self._closed = True
             handles, self._handles = self._handles, []
+            publishers, self._publishers = list(self._publishers.values()), {}
+        for publisher in publishers:
+            try:
+                publisher.undeclare()
+            except Exception:  # noqa: BLE001 - closing anyway
+                pass
         for handle in reversed(handles):
             entity = handle._entity
             handle._drop()
