@@ -171,3 +171,15 @@ def test_add_nodes_is_add_node_for_each() -> None:
     with pytest.raises(GraphError, match="already exists with type 'robot'"):
         graph.add_nodes({"robot": {"type": "person"}})
     assert not graph.has_node("p4")
+
+
+def test_add_nodes_copies_the_attributes_unless_told_not_to() -> None:
+    graph = KnowledgeGraph()
+    mine, given = {"type": "person", "mood": "neutral"}, {"type": "person", "mood": "neutral"}
+    graph.add_nodes({"p1": mine})
+    graph.add_nodes({"p2": given}, copy=False)
+    mine["mood"] = given["mood"] = "negative"
+    assert graph.node("p1")["mood"] == "neutral"   # a copy
+    assert graph.node("p2")["mood"] == "negative"  # kept as given
+    graph.add_node("p3", "person")
+    assert graph.nodes("person") == ["p1", "p2", "p3"] and graph.nx_graph.has_node("p2")

@@ -91,13 +91,14 @@ class KnowledgeGraph:
         if self._listeners:
             self._notify(GraphEvent("add", "node", node=node_id, attrs=self.node(node_id)))
 
-    def add_nodes(self, nodes: Mapping[str, dict[str, Any]]) -> None:
+    def add_nodes(self, nodes: Mapping[str, dict[str, Any]], *, copy: bool = True) -> None:
         """Add many nodes at once: node id -> its attributes, ``type`` included.
 
         The same as :meth:`add_node` for each (in order, with the same events). When every
         node is new, they go into networkx's node tables in one pass: a replica loading a
         50,000-node snapshot spends a quarter of the time of one ``add_node`` each. The
-        attribute dicts are copied.
+        attribute dicts are copied, unless ``copy=False``: then the graph keeps them (for
+        dicts nobody else holds, such as a decoded snapshot's; a fifth less time).
 
         Raises:
             GraphError: an attribute dict without a string ``type`` (nothing is added), or an
@@ -118,13 +119,16 @@ class KnowledgeGraph:
             return
         # What networkx's add_nodes_from does for new nodes, without its per-node exception,
         # copy and update (half the time): its data layout, the same since networkx 2.0.
-        succ, pred, data = graph._succ, graph._pred, graph._node
+        graph._succ.update({node_id: {} for node_id in nodes})
+        graph._pred.update({node_id: {} for node_id in nodes})
+        data = graph._node
+        data.update(nodes if not copy else {n: dict(a) for n, a in nodes.items()})
         by_type = self._by_type
         for node_id, attrs in nodes.items():
-            succ[node_id] = {}
-            pred[node_id] = {}
-            data[node_id] = dict(attrs)
-            by_type.setdefault(attrs["type"], {})[node_id] = None
+            bucket = by_type.get(attrs["type"])
+            if bucket is None:
+                bucket = by_type[attrs["type"]] = {}
+            bucket[node_id] = None
         nx._clear_cache(graph)
         if self._listeners:
             for node_id in nodes:

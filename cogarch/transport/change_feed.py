@@ -100,13 +100,12 @@ _gc_pauses = 0
 _gc_was_enabled = False
 
 
-@contextmanager
-def _gc_paused() -> Iterator[None]:
-    """Pause the cyclic garbage collector while a large snapshot is decoded and loaded.
+def _pause_gc() -> None:
+    """Pause the cyclic garbage collector (counted: it resumes when every pause has ended).
 
     Building the dicts of 50,000 nodes triggers collections that walk every object made so far
-    again and again: with them paused, a late join's decoding takes half the CPU time and
-    adding the nodes two thirds (benchmarks/bench_transport.py). Nothing of a snapshot is
+    again and again: with them paused, a late join's decoding takes a third of the CPU time
+    and adding the nodes two thirds (benchmarks/bench_transport.py). Nothing of a snapshot is
     cyclic garbage; the collector resumes, as it was, when the last pause ends.
     """
     global _gc_pauses, _gc_was_enabled
@@ -115,13 +114,24 @@ def _gc_paused() -> Iterator[None]:
             _gc_was_enabled = gc.isenabled()
             gc.disable()
         _gc_pauses += 1
+
+
+def _resume_gc() -> None:
+    global _gc_pauses
+    with _gc_lock:
+        _gc_pauses -= 1
+        if _gc_pauses == 0 and _gc_was_enabled:
+            gc.enable()
+
+
+@contextmanager
+def _gc_paused() -> Iterator[None]:
+    """The collector paused inside (see :func:`_pause_gc`)."""
+    _pause_gc()
     try:
         yield
     finally:
-        with _gc_lock:
-            _gc_pauses -= 1
-            if _gc_pauses == 0 and _gc_was_enabled:
-                gc.enable()
+        _resume_gc()
 
 
 def merge_parts(parts: list[dict[str, Any]]) -> dict[str, Any]:
@@ -392,6 +402,7 @@ class FeedFollower:
         self._replies: dict[tuple[str, int], dict[int, tuple[Any, int]]] = {}
         self._reply_parts: dict[tuple[str, int], int] = {}
         self.abandoned = 0
+        self._gc_held = False  # the collector is paused for the snapshot being received
         self._lock = threading.Lock()
         self._ready = threading.Condition(self._lock)
         #: Held while snapshots and changes are applied: taken before the inbox is emptied, so
@@ -492,6 +503,10 @@ class FeedFollower:
         for handle in self._handles:
             handle.close()
         self._handles = []
+        with self._lock:
+            resume, self._gc_held = self._gc_held, False
+        if resume:  # closed in the middle of a snapshot's parts
+            _resume_gc()
 
     # ---------------------------------------------------------------- transport threads
     def _on_sample(self, key: str, payload: bytes) -> None:
@@ -779,10 +794,15 @@ class FeedFollower:
 
     def _on_snapshot_reply(self, key: str, payload: bytes) -> None:
         if len(payload) >= LARGE_SNAPSHOT:
-            with _gc_paused():
-                self._take_snapshot_reply(payload)
-        else:
-            self._take_snapshot_reply(payload)
+            # Paused from the first large part until the query is over (and, applied on
+            # arrival, loaded): resumed between parts, the collector walked every part
+            # decoded so far again, several times per snapshot.
+            with self._lock:
+                pause = self._querying and not self._gc_held
+                self._gc_held = self._gc_held or pause
+            if pause:
+                _pause_gc()
+        self._take_snapshot_reply(payload)
 
     def _take_snapshot_reply(self, payload: bytes) -> None:
         """One part of a snapshot (``"i"`` of ``"n"``; a whole one has neither): decoded and
@@ -854,10 +874,16 @@ class FeedFollower:
                 else:
                     self._accept_locked(seq, state)
             self._ready.notify_all()  # let a waiting caller retry
-        if collision is not None:
-            self._error(collision)
-        elif self.apply_on_arrival:
-            self.poll()
+        try:
+            if collision is not None:
+                self._error(collision)
+            elif self.apply_on_arrival:
+                self.poll()
+        finally:
+            with self._lock:
+                resume, self._gc_held = self._gc_held, False
+            if resume:
+                _resume_gc()
 
     def _accept_locked(self, seq: int, state: Any) -> None:
         self.seq = self.snapshot_seq = seq

@@ -479,7 +479,9 @@ class GraphReplica(FeedReplica):
                 except GraphError as exc:
                     self._error(f"node '{node_id}' not applied: {exc}")
             fresh = {n: a for n, a in nodes.items() if n not in existing} if existing else nodes
-            graph.add_nodes(fresh)  # every 'type' is a string: checked by check_graph_state
+            # Every 'type' is a string (check_graph_state); the decoded dicts are the
+            # replica's own: the graph keeps them.
+            graph.add_nodes(fresh, copy=False)
             self._nodes.update(fresh)
             for node_id, node_type in state["refs"].items():
                 self._apply_one({"k": "ref", "id": node_id, "t": node_type})
