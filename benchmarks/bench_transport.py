@@ -47,12 +47,13 @@ RAW_KEY = "bench/raw"
 BIG = 50_000
 TICK = 100  # updates per tick in the batched rows
 # Raw reference payloads: 8 bytes send time, 1 byte phase, padding to a real delta's size.
-RAW_LATENCY, RAW_BURST = 0, 1
+RAW_LATENCY, RAW_BURST, RAW_PUBLISHER = 0, 1, 2  # session.put; a burst; a declared publisher
 RAW_QUERY_KEY = "bench/raw_snapshot"
-#: The steps of one update, in the order they happen (owner: 0-2, replica: 3-8).
+#: The steps of one update, in the order they happen (owner: 0-2, replica: 3-7). Between
+#: "checked" and "apply started": numbering (gap, duplicate, collision checks) and, applied
+#: by the replica's own thread, the queue and the hop to that thread.
 STEPS = ["update_node called", "put called", "put returned", "replica callback entered",
-         "decoded", "header and change checked", "numbered and queued", "apply started",
-         "in the replica's graph"]
+         "decoded", "header and change checked", "apply started", "in the replica's graph"]
 
 
 class _Recorder:
@@ -138,6 +139,7 @@ def replica_main(port: int, tls_dir: str | None) -> None:
 
     with ZenohBus("bench-replica", _settings(port, tls_dir, "replica", listen=False)) as bus:
         raw: list[int] = []
+        raw_publisher: list[int] = []
         raw_burst: list[int] = []  # arrival times
 
         def on_raw(sample: Any) -> None:
@@ -145,7 +147,8 @@ def replica_main(port: int, tls_dir: str | None) -> None:
             if payload[8] == RAW_BURST:
                 raw_burst.append(now)
             else:
-                raw.append(now - int.from_bytes(payload[:8], "little"))
+                (raw if payload[8] == RAW_LATENCY else raw_publisher).append(
+                    now - int.from_bytes(payload[:8], "little"))
 
         bus.zenoh_session.declare_subscriber(RAW_KEY, on_raw)
         graph = KnowledgeGraph()
@@ -159,7 +162,7 @@ def replica_main(port: int, tls_dir: str | None) -> None:
         print(json.dumps({"event": "done", "latencies_ns": recorder.latencies_ns,
                           "counts": recorder.counts, "last_ns": recorder.last_ns,
                           "cpu": recorder.cpu,
-                          "raw_ns": raw, "raw_burst": [len(raw_burst), raw_burst[-1]
+                          "raw_ns": raw, "raw_publisher_ns": raw_publisher, "raw_burst": [len(raw_burst), raw_burst[-1]
                                                        if raw_burst else 0],
                           "snapshots": replica.feed.snapshots,
                           "gaps": replica.feed.gaps, "overflows": replica.feed.overflows,
@@ -170,19 +173,24 @@ def replica_main(port: int, tls_dir: str | None) -> None:
 def _stamp_follower(stamps: dict[str, Any]) -> None:
     """Wrap the follower's steps (this process only) to stamp them with perf_counter_ns.
 
-    ``stamps["by_seq"][seq]`` gets [callback entered, decoded, checked, queued];
-    ``stamps["poll"]`` the start of the latest ``poll`` (where applying starts). Installed
-    before the replica exists: it subscribes bound methods.
+    ``stamps["by_update"]["<phase>:<i>"]`` gets [callback entered, decoded, checked, apply
+    started] of the benchmark's update number ``i``. Installed before the replica exists:
+    it binds these methods when it is made.
     """
     from cogarch.transport import change_feed
 
     now = time.perf_counter_ns
-    by_seq: dict[int, list[int]] = stamps.setdefault("by_seq", {})
-    current: list[Any] = [0, 0, 0, None]  # entered, decoded, checked, seq
-    follower = change_feed.FeedFollower
-    on_sample, take, changes, poll = (follower._on_sample, follower._take_locked,
-                                      follower._changes, follower.poll)
+    by_update: dict[str, list[int]] = stamps.setdefault("by_update", {})
+    pending: dict[str, list[int]] = {}
+    current: list[int] = [0, 0]  # entered, decoded (the transport's thread, one at a time)
+    follower, replica = change_feed.FeedFollower, GraphReplica
+    on_sample, apply = follower._on_sample, replica._apply
+    check = replica._check_change
     decode = change_feed.from_json
+
+    def update_of(change: Any) -> str | None:
+        attrs = change.get("a") if isinstance(change, dict) else None
+        return f"{attrs.get('phase')}:{attrs.get('i')}" if isinstance(attrs, dict) else None
 
     def stamped_on_sample(self: Any, key: str, payload: bytes) -> None:
         current[0] = now()
@@ -191,26 +199,24 @@ def _stamp_follower(stamps: dict[str, Any]) -> None:
     def stamped_decode(payload: Any) -> Any:
         message = decode(payload)
         current[1] = now()
-        current[3] = message.get("s") if isinstance(message, dict) else None
         return message
 
-    def stamped_changes(self: Any, *args: Any) -> Any:
-        result = changes(self, *args)
-        current[2] = now()
-        return result
+    def stamped_check(change: Any) -> Any:
+        reason = check(change)
+        key = update_of(change)
+        if key is not None:
+            pending[key] = [current[0], current[1], now()]
+        return reason
 
-    def stamped_take(self: Any, *args: Any) -> Any:
-        result = take(self, *args)
-        if current[3] is not None:
-            by_seq[current[3]] = [current[0], current[1], current[2], now()]
-        return result
+    def stamped_apply(self: Any, change: Any) -> None:
+        started = now()
+        key = update_of(change)
+        if key in pending:
+            by_update[key] = pending.pop(key) + [started]
+        apply(self, change)
 
-    def stamped_poll(self: Any) -> int:
-        stamps["poll"] = now()
-        return poll(self)
-
-    follower._on_sample, follower._take_locked = stamped_on_sample, stamped_take
-    follower._changes, follower.poll = stamped_changes, stamped_poll
+    follower._on_sample = stamped_on_sample
+    replica._apply, replica._check_change = stamped_apply, staticmethod(stamped_check)
     change_feed.from_json = stamped_decode
 
 
@@ -218,11 +224,11 @@ def breakdown_main(port: int, tls_dir: str | None) -> None:
     """The replica again, its steps stamped: first applied by this thread, then on arrival."""
     from cogarch.transport.zenoh_session import ZenohBus
 
-    stamps: dict[str, Any] = {"poll": 0}
+    stamps: dict[str, Any] = {}
     _stamp_follower(stamps)
     with ZenohBus("bench-replica", _settings(port, tls_dir, "replica", listen=False)) as bus:
         graph = KnowledgeGraph()
-        applied: dict[str, list[list[int]]] = {}  # phase -> [i, apply started, in graph]
+        applied: dict[str, list[list[int]]] = {}  # phase -> [i, in graph]
         state = {"done": False, "switched": False}
 
         def on_event(event: GraphEvent) -> None:
@@ -233,7 +239,7 @@ def breakdown_main(port: int, tls_dir: str | None) -> None:
             if phase in ("end", "switch"):
                 state["done" if phase == "end" else "switched"] = True
                 return
-            applied.setdefault(phase, []).append([event.attrs["i"], stamps["poll"], at])
+            applied.setdefault(phase, []).append([event.attrs["i"], at])
 
         graph.subscribe(on_event)
         replica = GraphReplica(bus, graph, "bench")
@@ -242,7 +248,7 @@ def breakdown_main(port: int, tls_dir: str | None) -> None:
             return
         print(json.dumps({"event": "synced"}), flush=True)
         _follow(replica, lambda: state["done"], lambda: state["switched"], 60.0)
-        print(json.dumps({"by_seq": stamps["by_seq"], "applied": applied}), flush=True)
+        print(json.dumps({"by_update": stamps["by_update"], "applied": applied}), flush=True)
 
 
 def late_main(port: int, tls_dir: str | None) -> None:
@@ -252,6 +258,7 @@ def late_main(port: int, tls_dir: str | None) -> None:
 
     now = time.perf_counter_ns
     steps: dict[str, int] = {}
+    parts = [0]
     follower, replica_class = change_feed.FeedFollower, GraphReplica
     originals = (follower._owner_alive, follower._on_snapshot_reply, follower._on_query_done,
                  replica_class._load_snapshot)
@@ -261,9 +268,10 @@ def late_main(port: int, tls_dir: str | None) -> None:
         originals[0](self, key)
 
     def reply(self: Any, key: str, payload: bytes) -> None:
-        steps.setdefault("snapshot reply arrived", now())
+        steps.setdefault("first part arrived", now())
+        parts[0] += 1
         originals[1](self, key, payload)
-        steps.setdefault("decoded and checked", now())
+        steps["last part decoded and checked"] = now()
 
     def done(self: Any) -> None:
         originals[2](self)
@@ -292,7 +300,7 @@ def late_main(port: int, tls_dir: str | None) -> None:
         first = steps["replica created"]
         print(json.dumps({"synced": synced, "seconds": took, "nodes": len(graph.nodes()),
                           "cpu_s": time.process_time() - cpu, "raw_s": raw_s,
-                          "raw_bytes": raw_size,
+                          "raw_bytes": raw_size, "parts": parts[0],
                           "steps_ms": {k: (v - first) / 1e6 for k, v in sorted(
                               steps.items(), key=lambda kv: kv[1])},
                           "with_session_s": time.monotonic() - opened}), flush=True)
@@ -360,13 +368,13 @@ def _paced_stamped(bus: Any, publisher: GraphPublisher, graph: KnowledgeGraph, p
 def _breakdown(owner: dict[int, list[int]], replica: dict[str, Any], phase: str
                ) -> tuple[list[float], list[float]]:
     """Median and p99 of each step (us) and of the total (ms, last), for one phase."""
-    by_seq = replica["by_seq"]
+    by_update = replica["by_update"]
     rows: list[list[int]] = []
-    for i, started, applied in replica["applied"].get(phase, []):
+    for i, applied in replica["applied"].get(phase, []):
         own = owner.get(i)
-        middle = by_seq.get(str(own[3])) if own else None
+        middle = by_update.get(f"{phase}:{i}")
         if own and middle:
-            rows.append(own[:3] + middle + [started, applied])
+            rows.append(own[:3] + middle + [applied])
     if not rows:
         return [float("nan")] * len(STEPS), [float("nan")] * len(STEPS)
     medians, p99s = [], []
@@ -404,14 +412,19 @@ def _raw_burst(session: Any, count: int, size: int) -> float:
     return time.process_time() - cpu
 
 
-def _raw_paced(session: Any, rate: float, count: int, size: int) -> None:
+def _raw_paced(session: Any, rate: float, count: int, size: int, declared: bool) -> None:
+    """Raw zenoh puts at ``rate``: ``session.put``, or a declared publisher's (as the bus)."""
     period = 1e9 / rate
     start = time.monotonic_ns()
-    pad = bytes([RAW_LATENCY]) + b"x" * max(0, size - 9)
+    pad = bytes([RAW_PUBLISHER if declared else RAW_LATENCY]) + b"x" * max(0, size - 9)
+    publisher = session.declare_publisher(RAW_KEY) if declared else None
+    put = publisher.put if publisher is not None else (lambda p: session.put(RAW_KEY, p))
     for i in range(count):
         due = start + int(i * period)
         _wait_until(due, rate)
-        session.put(RAW_KEY, time.monotonic_ns().to_bytes(8, "little") + pad)
+        put(time.monotonic_ns().to_bytes(8, "little") + pad)
+    if publisher is not None:
+        publisher.undeclare()
 
 
 def _big_graph() -> KnowledgeGraph:
@@ -441,7 +454,8 @@ def _one_setting(tls_dir: str | None, quick: bool) -> dict[str, Any]:
             # The size of a real delta, for the raw reference.
             size = len(json.dumps({"w": publisher.feed.run, "s": 1, "c": {
                 "k": "node", "id": NODE, "a": graph.node(NODE)}}))
-            _raw_paced(bus.zenoh_session, 1000.0, latency_n, size)
+            _raw_paced(bus.zenoh_session, 1000.0, latency_n, size, declared=False)
+            _raw_paced(bus.zenoh_session, 1000.0, latency_n, size, declared=True)
             _paced(graph, "latency_poll", 1000.0, latency_n)
             graph.update_node(NODE, phase="switch")  # the replica now applies on arrival
             time.sleep(0.3)
@@ -677,6 +691,18 @@ def run(quick: bool = False) -> list[dict]:
     for label, r in results.items():
         raw = r["raw_ns"]
         raw_median, raw_p99 = _quantile(raw, 0.5), _quantile(raw, 0.99)
+        pub_median = _quantile(r["raw_publisher_ns"], 0.5)
+        pub_p99 = _quantile(r["raw_publisher_ns"], 0.99)
+        rows.append({
+            "benchmark": f"raw zenoh latency at 1,000/s across processes, {label}, a declared "
+                         f"publisher's put (the bus's way) (median)",
+            "measured": pub_median, "unit": "ms",
+            "target": "reference: the floor of the graph rows", "passed": True,
+            "reference": f"p99 {pub_p99:.3f} ms; session.put: median {raw_median:.3f} ms, p99 "
+                         f"{raw_p99:.3f} ms; {r['size']} B, "
+                         f"{len(r['raw_publisher_ns'])} of {r['latency_n']} arrived; raw zenoh "
+                         f"alone {'meets' if pub_median <= 0.3 else 'misses'} the 0.3 ms median "
+                         f"and {'meets' if pub_p99 <= 1.0 else 'misses'} the 1 ms p99"})
         for phase, how in (("latency", "applied on arrival"),
                            ("latency_poll", "applied by the replica's own thread")):
             lat = r["latencies_ns"].get(phase, [])
@@ -686,15 +712,17 @@ def run(quick: bool = False) -> list[dict]:
                              f"{how} (median)",
                 "measured": median, "unit": "ms", "target": "<= 0.3 ms",
                 "passed": median <= 0.3,
-                "reference": f"raw zenoh put {r['size']} B at 1,000/s: median "
-                             f"{raw_median:.3f} ms, p99 {raw_p99:.3f} ms; overhead "
-                             f"{(median - raw_median) * 1e3:.0f} us ({len(lat)} of "
+                "reference": f"raw zenoh {r['size']} B at 1,000/s, declared publisher: median "
+                             f"{pub_median:.3f} ms, p99 {pub_p99:.3f} ms (session.put "
+                             f"{raw_median:.3f} / {raw_p99:.3f} ms); overhead over the "
+                             f"publisher {(median - pub_median) * 1e3:.0f} us ({len(lat)} of "
                              f"{r['latency_n']} updates arrived)"})
             rows.append({
                 "benchmark": f"graph update latency at 1,000/s across processes, {label}, "
                              f"{how} (p99)",
                 "measured": p99, "unit": "ms", "target": "<= 1 ms", "passed": p99 <= 1.0,
-                "reference": f"raw zenoh p99 {raw_p99:.3f} ms"})
+                "reference": f"raw zenoh p99 {pub_p99:.3f} ms (declared publisher), "
+                             f"{raw_p99:.3f} ms (session.put)"})
         for mode, how in (("arrival", "applied on arrival"),
                           ("poll", "applied by the replica's own thread")):
             medians, p99s = r["breakdown"][mode]
@@ -705,7 +733,8 @@ def run(quick: bool = False) -> list[dict]:
                 "reference": "; ".join(f"{STEPS[k]} -> {STEPS[k + 1]}: {medians[k]:.0f} us "
                                        f"(p99 {p99s[k]:.0f})" for k in range(len(STEPS) - 1))
                              + f"; total p99 {p99s[-1]:.3f} ms; raw zenoh put -> callback: "
-                               f"median {raw_median * 1e3:.0f} us"})
+                               f"median {pub_median * 1e3:.0f} us (declared publisher), "
+                               f"{raw_median * 1e3:.0f} us (session.put)"})
         sustained = r["counts"].get("sustained", 0)
         lost = r["sustained_n"] - sustained
         rows.append({
@@ -758,7 +787,8 @@ def run(quick: bool = False) -> list[dict]:
             "benchmark": f"late joiner in sync with a 50,000-node graph, {label}",
             "measured": late["seconds"], "unit": "s", "target": "<= 1 s",
             "passed": late["synced"] and late["seconds"] <= 1.0 and late["nodes"] >= BIG,
-            "reference": f"{late['nodes']} nodes; CPU {late['cpu_s']:.2f} s in the joiner; "
+            "reference": f"{late['nodes']} nodes in {late['parts']} part(s); CPU "
+                         f"{late['cpu_s']:.2f} s in the joiner; "
                          f"raw zenoh query answered with {late['raw_bytes'] / 1e6:.1f} MB "
                          f"(the snapshot's size): {late['raw_s']:.2f} s; steps (ms after the "
                          f"replica was created): " + ", ".join(
