@@ -169,3 +169,23 @@ def test_parts_that_do_not_fit_together_are_refused() -> None:
         == {"nodes": {"a": 1, "b": 2}, "arcs": [1, 2]}
     with pytest.raises(ValueError, match="'nodes'"):
         merge_parts([{"nodes": {"a": 1}}, {"nodes": [1]}])
+
+
+def test_the_collector_is_paused_for_a_large_snapshot_and_resumed_once_it_is_loaded(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    import gc
+
+    monkeypatch.setattr(change_feed, "LARGE_SNAPSHOT", 1000)
+    monkeypatch.setattr(change_feed, "SNAPSHOT_PART_BYTES", 4096)
+    network = InProcessNetwork()
+    graph = big_graph(300)
+    publisher = GraphPublisher(InProcessBus("owner", network), graph, "robot")
+    assert gc.isenabled()
+    replica = GraphReplica(InProcessBus("mirror", network), KnowledgeGraph(), "robot")
+    assert not gc.isenabled()  # the parts are in, the snapshot waits for poll: still paused
+    assert replica.wait_synced(timeout=2.0) and graph_state(replica.graph) == graph_state(graph)
+    assert gc.isenabled()
+    closed = GraphReplica(InProcessBus("other", network), KnowledgeGraph(), "robot")
+    closed.close()  # closed before loading: the pause ends with it
+    assert gc.isenabled()
+    publisher.close()

@@ -33,13 +33,19 @@ resynchronisation instead of growing. Keys, for topic ``T``::
     cogarch/feed/T/delta        publications  {"w": run, "s": seq, "c": change}, or a batch
                                               {"w": run, "s": first seq, "b": [change, ...]}
     cogarch/feed/T/seq          publications  {"w": run, "s": seq}, every ``announce_every`` s
-    cogarch/feed/T/snapshot     queryable     {"w": run, "p": process, "s": seq, "state": state}
+    cogarch/feed/T/snapshot     queryable     {"w": run, "p": process, "s": seq, "n": parts,
+                                              "i": index, "state": part}, one reply per part
     cogarch/feed/T/owner/R/P    liveliness token of writer run R of process P
 
 Changes made inside :meth:`ChangeFeed.batch` (a runtime tick's worth) travel as one batch
 message: one put, one decode, one header check and one lock for all of them, which is what
 lets a follower keep up with tens of thousands of changes a second. Outside a batch each
 change is sent at once (the lowest latency).
+
+A snapshot travels in parts of about :data:`SNAPSHOT_PART_BYTES` when the adapter can cut its
+state (``snapshot_parts``): each part is decoded and checked on arrival, and the parts of one
+``(run, seq)`` are joined by :func:`merge_parts` once all are in; an incomplete set is
+abandoned when the query ends, never applied.
 
 Deltas are sent best-effort (a frozen follower must not stall the owner): the periodic
 ``seq`` announcement reveals a lost *last* delta, which no later delta would.
@@ -454,15 +460,24 @@ class FeedFollower:
                          and self.writer is not None
                          and time.monotonic() - self._last_query >= self.retry_interval)
             on_change = self._on_change
+            loaded = False
             for kind, value in items:
                 try:
                     if kind == "change":
                         on_change(value)
                     else:
+                        loaded = True
                         with _gc_paused():
                             self._on_snapshot(value)
                 except Exception as exc:  # noqa: BLE001 - one bad change must not stop it
                     self._error(f"applying a {kind} raised {exc!r}")
+            if loaded:
+                with self._lock:
+                    resume = self._gc_held and not self._querying
+                    if resume:
+                        self._gc_held = False
+                if resume:  # held since the snapshot's first part (see _on_query_done)
+                    _resume_gc()
         if retry:
             self._request_snapshot()
         return len(items)
@@ -881,7 +896,13 @@ class FeedFollower:
                 self.poll()
         finally:
             with self._lock:
-                resume, self._gc_held = self._gc_held, False
+                # An accepted snapshot not loaded yet keeps the collector paused until poll
+                # has loaded it: resumed now, its first collection walked every decoded node
+                # (about 0.1 s for 50,000 under load) just before loading them.
+                waiting = bool(self._inbox) and self._inbox[0][0] == "snapshot"
+                resume = self._gc_held and not waiting
+                if resume:
+                    self._gc_held = False
             if resume:
                 _resume_gc()
 
