@@ -339,7 +339,9 @@ class FeedFollower:
     Deltas arrive on the transport's threads and are only checked and queued there;
     :meth:`poll` applies what is ready by calling ``on_snapshot(state)`` and
     ``on_change(change)`` in the thread that owns the replicated data (the runtime's, through
-    a component's ``step``).
+    a component's ``step``). A large snapshot (parts of :data:`LARGE_SNAPSHOT` bytes or more)
+    pauses the garbage collector from its first part until :meth:`poll` has loaded it (or
+    the follower is closed): poll a follower that is fetching one.
 
     Args:
         bus: where the writer publishes.
@@ -367,6 +369,8 @@ class FeedFollower:
         duplicates, gaps: deltas dropped as already seen; losses that forced a resynchronisation.
         collisions: two different messages for one (run, seq): someone uses the writer's id.
         overflows: times the pending changes hit ``max_pending``.
+        abandoned: snapshots whose parts did not all arrive before their query ended (or of
+            a writer no longer followed): never applied; the next query asks again.
         dropped: messages refused, by reason (malformed, not the followed writer, ...).
         errors: the last problems seen (bad payloads, snapshot errors, adapter exceptions).
     """
