@@ -93,6 +93,15 @@ def register_sim(subparsers: argparse._SubParsersAction) -> None:
     serve.add_argument("--world", choices=("helpful", "less_helpful"), default="helpful",
                        help="serving a challenge directory: its helpful (default) or less "
                             "helpful world, as cogarch run does")
+    serve.add_argument("--no-camera", dest="camera", action="store_false",
+                       help="--ros2: serve no camera topics (by default an RGB-D head camera "
+                            "is rendered: image, depth, camera_info)")
+    serve.add_argument("--camera-rate", type=float, default=5.0, metavar="HZ",
+                       help="--ros2: camera frames per simulated second (default 5)")
+    serve.add_argument("--camera-setting", action="append", default=[], metavar="KEY=VALUE",
+                       help="--ros2: change the camera (width, height, hfov and pitch in "
+                            "degrees, mount_x, mount_height, range_min, range_max, ...; "
+                            "cogarch.sim.camera.CameraSpec)")
     parser.set_defaults(handler=_run_sim)
 
 
@@ -427,12 +436,19 @@ def _serve_sim(args: argparse.Namespace) -> int:
     if args.ros1:
         from cogarch.ros.ros1_robot import main_serve_ros1
 
+        if args.camera_setting:
+            raise ConfigError("the simulated camera is served over ROS 2 (--ros2) only",
+                              key="--camera-setting")
+
         return main_serve_ros1(args.scenario, out=args.out if args.out != "out/sim" else None,
                                **common)
     from cogarch.ros.sim_server import main_serve
+    from cogarch.sim.camera import camera_from_arguments
 
+    camera = camera_from_arguments(args.camera, args.camera_setting)
     return main_serve(args.scenario, domain_id=args.domain_id, loopback=args.loopback,
-                      out=args.out if args.out != "out/sim" else None, **common)
+                      out=args.out if args.out != "out/sim" else None, camera=camera,
+                      camera_rate_hz=args.camera_rate, **common)
 
 
 def _nearest_mark(person: Any, outcome: Any) -> Any:

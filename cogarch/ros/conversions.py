@@ -285,6 +285,22 @@ def compressed_image_from_msg(msg: Any) -> np.ndarray:
     return image
 
 
+def camera_info_msg(intrinsics: Any, width: int, height: int, t: float, frame: str) -> Any:
+    """sensor_msgs/CameraInfo of an undistorted pinhole camera (``plumb_bob``, zero
+    distortion; K, the identity R, P = [K | 0], as a rectified monocular camera)."""
+    from cogarch.ros.messages import typestore
+
+    k = np.array([intrinsics.fx, 0.0, intrinsics.cx, 0.0, intrinsics.fy, intrinsics.cy,
+                  0.0, 0.0, 1.0])
+    p = np.array([intrinsics.fx, 0.0, intrinsics.cx, 0.0, 0.0, intrinsics.fy, intrinsics.cy,
+                  0.0, 0.0, 0.0, 1.0, 0.0])
+    roi = typestore().types["sensor_msgs/msg/RegionOfInterest"](
+        x_offset=0, y_offset=0, height=0, width=0, do_rectify=False)
+    return TYPES.CameraInfo(header=header(t, frame), height=int(height), width=int(width),
+                            distortion_model="plumb_bob", d=np.zeros(5), k=k,
+                            r=np.eye(3).reshape(-1), p=p, binning_x=0, binning_y=0, roi=roi)
+
+
 def camera_intrinsics_from_msg(msg: Any) -> Any:
     """CameraIntrinsics (fx, fy, cx, cy) of a sensor_msgs/CameraInfo."""
     from cogarch.tier4_skills.people.projection import CameraIntrinsics
@@ -297,7 +313,7 @@ __all__ = ["COST_TO_OCCUPANCY", "MOOD_COLOURS", "scan_msg", "scan_from_msg", "tr
            "tf_message", "transform_from_msg", "odometry_msg", "odometry_from_msg", "twist_msg",
            "occupancy_grid_msg", "costmap_msg", "occupancy_map_from_msg", "path_msg",
            "people_markers", "people_poses", "image_msg", "image_from_msg",
-           "compressed_image_from_msg", "camera_intrinsics_from_msg", "quaternion_yaw"]
+           "compressed_image_from_msg", "camera_info_msg", "camera_intrinsics_from_msg", "quaternion_yaw"]
 
 
 # ------------------------------------------------------------- cogarch_msgs (speech, people)

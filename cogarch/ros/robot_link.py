@@ -33,6 +33,11 @@ class RobotLink:
         topics: topic renames (setting -> ROS name).
         use_sim_time: the mission's clock is the robot's ``/clock``
             (:class:`~cogarch.ros.sim_time.RobotClock`), not the wall clock at ``rate``.
+        people_source: where the mission's people come from
+            (:data:`~cogarch.ros.ros2_robot.PEOPLE_SOURCES`): ``observations`` (a people
+            node's detections, the served simulator's), ``camera`` (the robot's camera topics
+            through the camera people pipeline, in this process) or ``none``.
+        models_dir: the vision models cache for ``camera`` (None: the default cache).
     """
 
     kind: str = "ros2"
@@ -44,6 +49,8 @@ class RobotLink:
     wait: float = 15.0
     topics: dict[str, str] = field(default_factory=dict)
     use_sim_time: bool = False
+    people_source: str = "observations"
+    models_dir: str | None = None
 
     def make_runtime(self, scenario: Any) -> tuple[Any, Any]:
         """(runtime, occupancy map) for a mission on this robot: the scenario gives only
@@ -71,9 +78,23 @@ class RobotLink:
             # robot publishes neither).
             from cogarch.tier4_skills.people.field_of_view import SensorView
 
+            sensor = view = None
+            if self.people_source == "camera":
+                # The camera stream through the video pipeline (people followed between
+                # detector runs: over 10 fps on one thread), its view the camera's own.
+                from cogarch.tier4_skills.people.camera_pipeline import video_pipeline
+                from cogarch.tier4_skills.people.camera_sensor import CameraPeopleSensor
+
+                try:
+                    sensor = CameraPeopleSensor(video_pipeline(models_dir=self.models_dir))
+                except BaseException:
+                    node.close()
+                    raise
+            else:
+                view = SensorView.from_spec(scenario.people_sensor)
             robot = Ros2Robot(node, topics, radius=scenario.robot.radius,
-                              sensor_timeout=self.sensor_timeout,
-                              people_sensor_view=SensorView.from_spec(scenario.people_sensor))
+                              sensor_timeout=self.sensor_timeout, people_sensor=sensor,
+                              people_sensor_view=view, people_source=self.people_source)
             component = Ros2RobotComponent(waypoints=dict(scenario.waypoints), wait=self.wait)
         try:
             occupancy = robot.occupancy_map(self.wait)
@@ -116,6 +137,13 @@ def add_adapter_arguments(parser: argparse.ArgumentParser, flag: str = "--adapte
     group.add_argument("--use-sim-time", action="store_true",
                        help="take the mission's time from the robot's /clock (a simulator "
                             "served at any --rate), as a ROS node with use_sim_time does")
+    group.add_argument("--people-source", choices=("observations", "camera", "none"),
+                       default="observations",
+                       help="where a ROS robot's people come from: observations (default; a "
+                            "people node's detections on people/observations, as the served "
+                            "simulator publishes), camera (its image, depth and camera_info "
+                            "through the camera people pipeline here; needs the vision "
+                            "models: cogarch models fetch) or none")
     group.add_argument("--loopback", action="store_true",
                        help="keep DDS on 127.0.0.1 (a simulator served on this machine "
                             "with --loopback)")
@@ -129,11 +157,13 @@ def robot_link(args: argparse.Namespace) -> RobotLink | None:
     """
     kind = getattr(args, "adapter", "sim")
     rate = float(getattr(args, "robot_rate", 1.0))
+    source = getattr(args, "people_source", "observations")
     if kind == "sim":
         if getattr(args, "namespace", "") or getattr(args, "domain_id", None) is not None \
-                or getattr(args, "use_sim_time", False):
+                or getattr(args, "use_sim_time", False) or source != "observations":
             flag = getattr(args, "adapter_flag", "--adapter")
-            raise ConfigError("--namespace, --domain-id and --use-sim-time are for a ROS "
+            raise ConfigError("--namespace, --domain-id, --use-sim-time and --people-source "
+                              "are for a ROS "
                               f"robot: add {flag} ros2 (or ros1)", key=flag)
         return None
     if not rate > 0:
@@ -142,6 +172,10 @@ def robot_link(args: argparse.Namespace) -> RobotLink | None:
     if sim_time and rate != 1.0:
         raise ConfigError("--use-sim-time takes the robot's pace from /clock: leave out "
                           "--robot-rate", key="--robot-rate")
+    if kind == "ros1" and source == "camera":
+        raise ConfigError("--people-source camera is for a ROS 2 robot (--adapter ros2); the "
+                          "ROS 1 bridge carries no camera topics", key="--people-source")
     return RobotLink(kind=kind, domain_id=getattr(args, "domain_id", None),
                      namespace=getattr(args, "namespace", ""), rate=rate,
-                     loopback=bool(getattr(args, "loopback", False)), use_sim_time=sim_time)
+                     loopback=bool(getattr(args, "loopback", False)), use_sim_time=sim_time,
+                     people_source=source)

@@ -317,7 +317,8 @@ def make_ros1_robot(link: Any, scenario: Any) -> tuple[Any, Any]:
 
     robot = Ros2Robot(node, RobotTopics().with_overrides(link.topics),
                       radius=scenario.robot.radius, sensor_timeout=link.sensor_timeout,
-                      people_sensor_view=SensorView.from_spec(scenario.people_sensor))
+                      people_sensor_view=SensorView.from_spec(scenario.people_sensor),
+                      people_source=getattr(link, "people_source", "observations"))
     return robot, Ros2RobotComponent(waypoints=dict(scenario.waypoints), wait=link.wait)
 
 

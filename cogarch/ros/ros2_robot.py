@@ -54,6 +54,10 @@ from cogarch.robot import LaserScan, Utterance
 from cogarch.ros import conversions as conv
 from cogarch.ros.messages import RosError, TYPES, decode, seconds, string
 
+#: Where a mission's people come from on a ROS robot: its camera through the camera people
+#: pipeline, a people node's detections on ``people_observations``, or nowhere.
+PEOPLE_SOURCES = ("camera", "observations", "none")
+
 #: Seconds without a scan or odometry after which the robot counts as silent.
 DEFAULT_SENSOR_TIMEOUT = 1.0
 
@@ -115,6 +119,13 @@ class Ros2Robot:
             publishes on ``people_observations`` (the served simulator's).
         people_sensor_view: the people sensor's view
             (:class:`~cogarch.tier4_skills.people.field_of_view.SensorView`), for the tracker.
+            With a camera people sensor and no view given, the camera's (from the first
+            camera_info and image).
+        people_source: where people come from, one of :data:`PEOPLE_SOURCES`: ``camera``
+            (needs ``people_sensor``), ``observations`` (a people node's
+            ``people_observations``) or ``none``. :meth:`wait_for_sensing` waits for the
+            chosen source too and names it when it stays silent. Default: ``camera`` with a
+            people sensor, else ``observations``.
 
     Speech: :meth:`say` writes the text on ``say`` (std_msgs/String, for a text-to-speech
     node) and, just before it, on ``speech_said`` as a cogarch_msgs/Utterance with whom it is
@@ -127,7 +138,17 @@ class Ros2Robot:
     def __init__(self, node: Any, topics: RobotTopics | None = None, *,
                  base_frame: str = "base_link", radius: float = 0.27,
                  sensor_timeout: float = DEFAULT_SENSOR_TIMEOUT,
-                 people_sensor: Any = None, people_sensor_view: Any = None) -> None:
+                 people_sensor: Any = None, people_sensor_view: Any = None,
+                 people_source: str | None = None) -> None:
+        if people_source is None:
+            people_source = "observations" if people_sensor is None else "camera"
+        if people_source not in PEOPLE_SOURCES or (people_source == "camera") != (
+                people_sensor is not None):
+            raise RosError(f"people source '{people_source}' (one of "
+                           f"{', '.join(PEOPLE_SOURCES)}) "
+                           f"{'needs' if people_source == 'camera' else 'takes no'} "
+                           "camera people sensor")
+        self.people_source = people_source
         self.node = node
         self.topics = topics or RobotTopics()
         self.base_frame = base_frame
@@ -146,7 +167,7 @@ class Ros2Robot:
             "people_names": node.reader(t.people_names, "cogarch_msgs/msg/PersonObservationArray",
                                         "default"),
         }
-        if people_sensor is None:
+        if people_source == "observations":
             self._readers["people_observations"] = node.reader(
                 t.people_observations, "cogarch_msgs/msg/PersonObservationArray", "sensor_data")
         if people_sensor is not None:
@@ -160,6 +181,10 @@ class Ros2Robot:
         self._said = node.writer(t.speech_said, "cogarch_msgs/msg/Utterance", "default")
         if people_sensor_view is not None:
             self.people_sensor_view = people_sensor_view
+        self._view_from_camera = people_sensor is not None and people_sensor_view is None
+        #: (width, height) of the last camera image, and whether people observations came.
+        self.camera_size: tuple[int, int] | None = None
+        self._observed = False
         #: The knowledge graph (set by :class:`Ros2RobotComponent`), to aim speech at a node.
         self.graph: Any = None
         self._aim: Any = None
@@ -282,21 +307,38 @@ class Ros2Robot:
 
     def _on_people_observations(self, messages: list[Any], now: float) -> None:
         # The newest frame, as a camera pipeline takes the newest image.
+        self._observed = True
         self._seen = conv.person_observations_from_msg(messages[-1], t=now)
 
     def _on_people_names(self, messages: list[Any], now: float) -> None:
         self.recognised.update(messages[-1])
 
     def _on_depth(self, messages: list[Any], now: float) -> None:
-        depth = conv.image_from_msg(messages[-1])
-        self._depth = depth.astype(np.float32) / 1000.0 if depth.dtype == np.uint16 else depth
+        from cogarch.tier4_skills.people.projection import depth_in_metres
+
+        # 32FC1 metres (NaN: no reading) or 16UC1 millimetres (0: no reading), as ROS depth
+        # drivers publish (REP 118).
+        self._depth = depth_in_metres(conv.image_from_msg(messages[-1])).astype(np.float32)
 
     def _on_camera_info(self, messages: list[Any], now: float) -> None:
         self.people_sensor.intrinsics = conv.camera_intrinsics_from_msg(messages[-1])
+        self._camera_view()
 
     def _on_image(self, messages: list[Any], now: float) -> None:
         msg = messages[-1]
+        self.camera_size = (int(msg.width), int(msg.height))
+        self._camera_view()
         self.people_sensor.submit(conv.image_from_msg(msg), self._depth, seconds(msg.header.stamp))
+
+    def _camera_view(self) -> None:
+        """The tracker's view is the camera's once its intrinsics and image width are known."""
+        if self._view_from_camera and self.camera_size and self.people_sensor.intrinsics:
+            from cogarch.tier4_skills.people.field_of_view import SensorView
+
+            self.people_sensor_view = SensorView.from_intrinsics(
+                self.people_sensor.intrinsics, self.camera_size[0],
+                frame=self.people_sensor.pipeline.camera_frame)
+            self._view_from_camera = False
 
     def take_transforms(self) -> list[tuple[str, str, Any]]:
         """The ``/tf`` transforms received since the last call, oldest first."""
@@ -331,17 +373,36 @@ class Ros2Robot:
             time.sleep(0.05)
         return conv.occupancy_map_from_msg(self._map_msg, source)
 
+    def _people_silent(self) -> str | None:
+        """The people source's topic(s) that have sent nothing yet, or None."""
+        if self.people_source == "observations" and not self._observed:
+            return f"people observations on '{self._readers['people_observations'].topic}'"
+        if self.people_source == "camera":
+            missing = [key for key, seen in (("image", self.camera_size),
+                                             ("camera_info", self.people_sensor.intrinsics))
+                       if not seen]
+            if missing:
+                return " or ".join(f"{key} on '{self._readers[key].topic}'" for key in missing)
+        return None
+
     def wait_for_sensing(self, timeout: float = 10.0) -> None:
-        """Wait until scan and odometry have arrived once.
+        """Wait until scan and odometry have arrived once, and the people source (camera
+        image and camera_info, or people observations) has spoken.
 
         Raises:
             RosError: one of them did not come within ``timeout`` wall seconds.
         """
         deadline = time.monotonic() + timeout
-        while self._scan is None or self._odom is None:
+        while self._scan is None or self._odom is None or self._people_silent():
             self.poll(0.0)
             if time.monotonic() > deadline:
                 missing = [n for n, v in (("scan", self._scan), ("odom", self._odom)) if v is None]
+                if not missing:
+                    other = "observations" if self.people_source == "camera" else "camera"
+                    raise RosError(f"no {self._people_silent()} from the robot within "
+                                   f"{timeout:g} s ({self.node.where}): the people source is "
+                                   f"'{self.people_source}' (--people-source); does the robot "
+                                   f"publish it? (--people-source {other}, or none)")
                 raise RosError(f"no {' or '.join(missing)} from the robot within {timeout:g} s "
                                f"(topics {', '.join(self._readers[m].topic for m in missing)}, "
                                f"{self.node.where})")
@@ -542,4 +603,4 @@ class DdsTopicSink:
 
 __all__ = ["RobotTopics", "Ros2Robot", "Ros2RobotComponent", "DdsTopicSink", "SpeechMerge",
            "RecognisedPeople",
-           "DEFAULT_SENSOR_TIMEOUT"]
+           "DEFAULT_SENSOR_TIMEOUT", "PEOPLE_SOURCES"]

@@ -8,8 +8,12 @@ to the world's people; what they say comes out on ``heard``. Names, types and Qo
 robot adapter's (:class:`~cogarch.ros.ros2_robot.RobotTopics`), so ``cogarch mission
 --adapter ros2`` drives it exactly as it would drive a real robot.
 
-The simulator renders no camera images, so no image topics are served. What its people
-sensor sees goes out as what it is, the sensor's detections (cogarch_msgs/
+With a camera (:class:`~cogarch.sim.camera.SimCamera`, on by default in ``cogarch sim
+--ros2``) it renders an RGB-D head camera at ``camera_rate_hz`` simulated frames a second:
+``camera/image_raw`` (rgb8), ``camera/depth/image_raw`` (32FC1 metres, registered to the
+image), ``camera/camera_info``, and the camera's mount on ``/tf_static`` (``base_link ->
+camera_link -> camera_optical_frame``), for a mission's camera people sensor. What its
+people sensor sees goes out too, as what it is, the sensor's detections (cogarch_msgs/
 PersonObservationArray on ``people/observations``, in ``base_link``, with the mood read), and
 the people on the robot's floor with their names on ``people/names`` (the ground truth that
 stands in for a face recogniser, as in one process). Speech goes both ways with speaker and
@@ -58,16 +62,26 @@ class SimRobotServer:
         behaviour: a runtime of sim-side components (the elevator's passengers and faults)
             ticked after every world step up to the world's time, or None.
         people_rate_hz: people-sensor frames per simulated second (the people skill's rate).
+        camera: the simulated RGB-D camera (:class:`~cogarch.sim.camera.SimCamera`), or None
+            for no camera topics.
+        camera_rate_hz: camera frames per simulated second (rounded to a whole number of
+            world steps).
     """
 
     def __init__(self, world: Any, node: Any, topics: RobotTopics | None = None, *,
                  rate: float = 1.0, base_frame: str = "base_link", behaviour: Any = None,
-                 people_rate_hz: float = 10.0) -> None:
-        if not (math.isfinite(rate) and rate > 0):
-            from cogarch.errors import ConfigError
+                 people_rate_hz: float = 10.0, camera: Any = None,
+                 camera_rate_hz: float = 5.0) -> None:
+        from cogarch.errors import ConfigError
 
+        if not (math.isfinite(rate) and rate > 0):
             raise ConfigError(f"expected a rate > 0 (simulated seconds per wall second), "
                               f"got {rate}", key="--rate")
+        if camera is not None and not (math.isfinite(camera_rate_hz)
+                                       and 0 < camera_rate_hz <= world.scenario.rate_hz):
+            raise ConfigError(f"expected a camera rate > 0 and at most the simulation's "
+                              f"{world.scenario.rate_hz:g} Hz, got {camera_rate_hz:g}",
+                              key="--camera-rate")
         self.world = world
         self.node = node
         self.topics = topics or RobotTopics()
@@ -91,6 +105,16 @@ class SimRobotServer:
         self._speech = SpeechMerge()
         self.behaviour = behaviour
         self._people_every = max(1, round(world.scenario.rate_hz / people_rate_hz))
+        self.camera = camera
+        self.frames = 0
+        self.render_seconds = 0.0
+        if camera is not None:
+            self._camera_every = max(1, round(world.scenario.rate_hz / camera_rate_hz))
+            self._image = node.writer(t.image, "sensor_msgs/msg/Image", "sensor_data")
+            self._depth = node.writer(t.depth, "sensor_msgs/msg/Image", "sensor_data")
+            self._camera_info = node.writer(t.camera_info, "sensor_msgs/msg/CameraInfo",
+                                            "sensor_data")
+            self._tf_static = node.writer(t.tf_static, "tf2_msgs/msg/TFMessage", "latched")
         self.commands = 0
         self.steps = 0
         self.late_steps = 0
@@ -99,7 +123,30 @@ class SimRobotServer:
         self._dt = 1.0 / world.scenario.rate_hz
 
     def publish_map(self) -> None:
+        """The latched map (and the camera's mount on ``/tf_static``, latched too)."""
         self._map.write(conv.occupancy_grid_msg(self.world.occupancy_map, self.world.time))
+        if self.camera is not None:
+            spec, now = self.camera.spec, self.world.time
+            self._tf_static.write(conv.tf_message([
+                conv.transform_stamped(self.base_frame, spec.frame, spec.mount(), now),
+                conv.transform_stamped(spec.frame, spec.optical_frame, OPTICAL_FROM_BODY, now)]))
+
+    def publish_camera(self) -> None:
+        """Render the camera now; write depth and camera_info before the image (a reader
+        pairs each image with the newest depth)."""
+        from cogarch.sim.camera import figures
+
+        world, camera = self.world, self.camera
+        spec, now = camera.spec, world.time
+        started = time.perf_counter()
+        frame = camera.render(world.plan(world.robot.floor), world.robot.pose,
+                              figures(world.people, world.robot.floor), now)
+        self.render_seconds += time.perf_counter() - started
+        self.frames += 1
+        self._depth.write(conv.image_msg(frame.depth, now, spec.optical_frame))
+        self._camera_info.write(conv.camera_info_msg(spec.intrinsics(), spec.width, spec.height,
+                                                     now, spec.optical_frame))
+        self._image.write(conv.image_msg(frame.rgb, now, spec.optical_frame))
 
     def step(self) -> None:
         """Obey the commands that arrived, advance one step, publish the sensing."""
@@ -161,6 +208,8 @@ class SimRobotServer:
             self._speech_heard.write(conv.utterance_msg(utterance.text, now,
                                                         speaker=utterance.speaker))
             self._heard.write(TYPES.String(data=utterance.text))
+        if self.camera is not None and self.steps % self._camera_every == 0:
+            self.publish_camera()
         if self.steps % self._people_every == 0:
             self._observations.write(conv.person_observations_msg(
                 world.observe_people(), now, self.base_frame))
@@ -200,6 +249,15 @@ class SimRobotServer:
                            world.collisions, self.late_steps)
 
 
+def _optical_from_body() -> Transform:
+    """camera_link (x forward, y left, z up) -> its optical frame (x right, y down, z
+    forward), REP 103's rotation."""
+    return Transform.from_xyz_rpy((0.0, 0.0, 0.0), (-math.pi / 2, 0.0, -math.pi / 2))
+
+
+OPTICAL_FROM_BODY = _optical_from_body()
+
+
 def _clock_msg(t: float) -> Any:
     from cogarch.ros.messages import typestore
 
@@ -209,11 +267,14 @@ def _clock_msg(t: float) -> Any:
 def main_serve(scenario: str, *, seed: int | None, domain_id: int | None, namespace: str,
                rate: float, duration: float | None, loopback: bool = False,
                out: str | None = None, node_factory: Any = None,
-               faults: tuple[str, ...] = (), world_kind: str = "helpful") -> int:
+               faults: tuple[str, ...] = (), world_kind: str = "helpful",
+               camera: Any = None, camera_rate_hz: float = 5.0) -> int:
     """``cogarch sim SCENARIO --ros2``: serve until ``duration`` or Ctrl-C; exit 0.
     ``node_factory`` makes another node than a DDS one (ROS 1: ``--ros1``). A challenge
     directory (``examples/elevator_challenge``) serves that challenge's seeded arena with its
-    passengers, ``faults`` and ``world_kind`` (:mod:`cogarch.elevator.served`)."""
+    passengers, ``faults`` and ``world_kind`` (:mod:`cogarch.elevator.served`). ``camera``
+    (a :class:`~cogarch.sim.camera.CameraSpec`, None: no camera) serves an RGB-D camera at
+    ``camera_rate_hz``."""
     import json
     from pathlib import Path
 
@@ -239,14 +300,20 @@ def main_serve(scenario: str, *, seed: int | None, domain_id: int | None, namesp
     node = DdsNode(domain, namespace, loopback=loopback) if node_factory is None \
         else node_factory()
     try:
-        server = SimRobotServer(world, node, rate=rate, behaviour=behaviour)
+        from cogarch.sim.camera import SimCamera
+
+        server = SimRobotServer(world, node, rate=rate, behaviour=behaviour,
+                                camera=None if camera is None else SimCamera(camera),
+                                camera_rate_hz=camera_rate_hz)
     except BaseException:
         node.close()
         raise
     print(f"cogarch sim: serving '{world.scenario.name}' as a ROS robot on {node.where}"
           f"{f', namespace {namespace}' if namespace else ''} at {rate:g}x real time "
           f"(sensing on {server._scan.topic}, {server._odom.topic}, {server._tf.topic}, "
-          f"{server._map.topic}; commands on {server._cmd_vel.topic})",
+          f"{server._map.topic}"
+          f"{'' if server.camera is None else f', {server._image.topic}, {server._depth.topic}, {server._camera_info.topic} at {camera_rate_hz:g} Hz'}"
+          f"; commands on {server._cmd_vel.topic})",
           file=sys.stderr, flush=True)
     import signal
 
@@ -262,7 +329,10 @@ def main_serve(scenario: str, *, seed: int | None, domain_id: int | None, namesp
     x, y, yaw = result.pose
     print(f"served {result.sim_time:.1f} s simulated in {result.wall_time:.1f} s wall, "
           f"{result.commands} velocity commands, robot at ({x:.2f}, {y:.2f}, {yaw:.2f}), "
-          f"{result.collisions} collisions, {result.late_steps} late steps", flush=True)
+          f"{result.collisions} collisions, {result.late_steps} late steps"
+          + ("" if not server.frames else
+             f", {server.frames} camera frames ({1000 * server.render_seconds / server.frames:.0f} "
+             "ms each to render)"), flush=True)
     if out is not None:
         folder = Path(out)
         folder.mkdir(parents=True, exist_ok=True)
