@@ -57,7 +57,7 @@ def measure(models_dir, distances=DISTANCES, bearings=BEARINGS) -> dict:  # type
                     if person.position is None:
                         false += 1
                         continue
-                    x, yb, _ = (person.position[2], -person.position[0], -person.position[1])
+                    x, yb = person.position[0], person.position[1]  # camera body frame
                     if hit is None and math.hypot(x - d, yb - y) < 0.5:
                         hit = person
                     else:

@@ -33,10 +33,17 @@ def _person(i: int) -> object:
     return P()
 
 
+def _box():  # type: ignore[no-untyped-def]
+    from cogarch.sim.floor_plan import FloorPlan
+
+    return FloorPlan.from_geometry((0.0, 0.0, 4.0, 3.0), 0.05)
+
+
 def messages_used() -> dict[str, object]:
     """One message of every type the adapter and the served simulator read or write."""
     from cogarch.knowledge_graph.transforms import Transform
     from cogarch.ros.messages import typestore
+    from cogarch.sim.camera import CameraSpec, SimCamera
     from cogarch.tier4_skills.navigation.occupancy_map import OccupancyMap
 
     scan = LaserScan(np.array([0.5, 1.25, np.inf, 3.0]), -1.5, 0.75, 0.05, 10.0, 12.5)
@@ -60,6 +67,11 @@ def messages_used() -> dict[str, object]:
         "sensor_msgs/msg/Image (depth)": conv.image_msg(np.full((3, 2), 1.5, np.float32), 5.0,
                                                         "camera"),
         "sensor_msgs/msg/CameraInfo": info,
+        "sensor_msgs/msg/CameraInfo (the simulated camera's)": conv.camera_info_msg(
+            CameraSpec().intrinsics(), 640, 480, 5.0, "camera_optical_frame"),
+        "sensor_msgs/msg/Image (a rendered frame)": conv.image_msg(
+            SimCamera(CameraSpec(width=16, height=12)).render(_box(), (1.0, 1.0, 0.3)).rgb, 5.0,
+            "camera_optical_frame"),
         "geometry_msgs/msg/Twist": conv.twist_msg(0.25, -0.5),
         "std_msgs/msg/String": string("hello, Ünïcode"),
         "visualization_msgs/msg/MarkerArray": conv.people_markers([_person(0), _person(1)], 6.0),
@@ -537,3 +549,88 @@ def test_the_elevator_mission_on_the_served_challenge_stops_at_its_time_limit(tm
     assert world.robot.cmd_v == 0.0 and world.robot.cmd_w == 0.0  # left standing
     assert behaviour.clock.now() == pytest.approx(world.time)  # the passengers kept pace
     assert (tmp_path / "mission" / "report.json").is_file()
+
+
+def _camera_served(tmp_path, room: str, vision_models, **robot_options):
+    """A served world with its camera, and an adapter seeing people through the camera."""
+    from cogarch.ros.ros2_robot import Ros2Robot
+    from cogarch.ros.sim_server import SimRobotServer
+    from cogarch.sim.camera import SimCamera
+    from cogarch.sim.scenario import load_scenario
+    from cogarch.sim.world import World
+    from cogarch.tier4_skills.people.camera_pipeline import CameraPeoplePipeline
+    from cogarch.tier4_skills.people.camera_sensor import CameraPeopleSensor
+
+    path = tmp_path / "room.yaml"
+    path.write_text(room)
+    world = World.from_scenario(load_scenario(path), 0)
+    d = domain()
+    server = SimRobotServer(world, dds.DdsNode(d, loopback=True), camera=SimCamera(),
+                            camera_rate_hz=5.0)
+    sensor = CameraPeopleSensor(CameraPeoplePipeline(models_dir=vision_models))
+    robot = Ros2Robot(dds.DdsNode(d, loopback=True), people_sensor=sensor, **robot_options)
+    return world, server, robot
+
+
+@pytest.mark.slow  # ~40 s: the renderer, the DDS loop and the vision models in one process
+def test_people_on_the_served_cameras_frames_reach_the_knowledge_graph(tmp_path, one_room,
+                                                                         vision_models):
+    """The served simulator renders its camera; the real pipeline (SSDLite, faces, mood, the
+    depth torso point) finds the person in the frames that crossed DDS, and the people skill
+    puts them in the graph where the simulated person stands."""
+    import threading
+
+    from cogarch.clock import PacedClock, SimClock
+    from cogarch.ros.ros2_robot import Ros2RobotComponent
+    from cogarch.runtime import Runtime
+    from cogarch.tier4_skills.people.skill import PERSON_NODE_TYPE, PeopleDetectorSkill
+
+    room = one_room + "people:\n  - {id: alice, position: [2.5, 1.5, 3.14159], mood: positive}\n"
+    world, server, robot = _camera_served(tmp_path, room, vision_models)
+    stop = threading.Event()
+    serving = threading.Thread(target=server.serve, kwargs=dict(until=stop.is_set), daemon=True)
+    serving.start()
+    try:
+        # The mission's time at wall pace, as a mission on a real robot; the tracker keeps a
+        # person 10 s between sightings (the pipeline shares this process with the renderer).
+        runtime = Runtime(clock=PacedClock(SimClock(0.0)), robot=robot)
+        runtime.add(Ros2RobotComponent(waypoints=dict(world.scenario.waypoints), wait=30.0))
+        runtime.activate("ros2_robot")  # waits for the camera as well (--people-source camera)
+        assert robot.people_sensor_view.frame == "camera_link"  # the camera's own view
+        assert robot.people_sensor_view.fov == pytest.approx(math.radians(58.0), abs=1e-3)
+        runtime.add(PeopleDetectorSkill(timeout=10.0))
+        runtime.activate("people_detector")
+        graph = runtime.graph
+        deadline = time.monotonic() + 120
+        while not graph.nodes(PERSON_NODE_TYPE):
+            assert time.monotonic() < deadline, "nobody reached the graph"
+            runtime.run(max_ticks=1)
+            time.sleep(0.02)
+        (person,) = graph.nodes(PERSON_NODE_TYPE)
+        x, y, _ = graph.pose2d(person)
+        assert math.hypot(x - 2.5, y - 1.5) < 0.3, (x, y)  # the depth torso point, in the map
+        node = graph.node(person)
+        # A face read is the photo's smile; at 1.5 m the detector's box often stops below the
+        # face (docs/ros2.md), so no mood may have been read yet.
+        assert node["mood"] == "positive" if node["mood_observed"] else node["mood"] == "neutral"
+        assert robot.people_sensor.processed > 0
+    finally:
+        stop.set()
+        serving.join(timeout=30)
+        robot.close()
+        server.node.close()
+
+
+def test_a_camera_people_source_without_a_camera_is_one_clear_error(tmp_path, one_room,
+                                                                     vision_models):
+    world, server, robot = _camera_served(tmp_path, one_room, vision_models)
+    server.camera = None  # a robot with a laser but no camera
+    try:
+        server.publish_map()
+        server.publish()
+        with pytest.raises(RosError, match=r"no image on '/camera/image_raw' or camera_info .*"
+                                           r"people source is 'camera' \(--people-source\)"):
+            robot.wait_for_sensing(timeout=1.5)
+    finally:
+        robot.close()
+        server.node.close()

@@ -222,7 +222,9 @@ class Ros2Robot:
         if self.people_sensor is None:
             seen, self._seen = self._seen, []
             return seen
-        return self.people_sensor.people_observations()
+        # Stamped on the mission's clock, as the observations topic's are: the frames carry
+        # the robot's time, which a mission that is not on /clock does not share.
+        return [replace(o, stamp=self._now) for o in self.people_sensor.people_observations()]
 
     def aim_speech(self, target: str | tuple[float, float]) -> None:
         """Aim the next utterance at a graph node (a tracked person) or a map point."""
