@@ -138,7 +138,20 @@ def run(quick: bool) -> list[dict]:
         {"benchmark": "ros2: scans answered (best effort: a scan may be lost)",
          "measured": answered, "unit": "%", "target": ">= 95 %", "passed": answered >= 95.0,
          "reference": f"{len(dds)} of {count} scans in {wall:.1f} s"},
+        _camera_row(10 if quick else 50),
     ]
+
+
+def _camera_row(repeats: int) -> dict:
+    """What the served simulator's camera costs a frame (cogarch sim --ros2 renders it at
+    5 Hz by default), beside the laser scan of the same world."""
+    from bench_sim_camera import render_cost
+
+    render, scan = render_cost(repeats)
+    return {"benchmark": "ros2: served camera, render one 640 x 480 RGB-D frame",
+            "measured": render, "unit": "ms",
+            "target": "<= 100 ms (half a 5 Hz camera's period)", "passed": render <= 100.0,
+            "reference": f"laser scan: {scan:.2f} ms; load average {os.getloadavg()[0]:.1f}"}
 
 
 def _controller(domain_id: int, stop) -> None:  # noqa: ANN001

@@ -36,6 +36,7 @@ BENCHMARKS = [
     "bench_elevator",
     "bench_ros",
     "bench_ros2",
+    "bench_sim_camera",
 ]
 
 
