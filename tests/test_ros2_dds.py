@@ -321,6 +321,22 @@ def test_cli_bad_ros_options(tmp_path, capsys, one_room):
     assert main(["mission", str(mission), "--scenario", str(scenario),
                  "--namespace", "r1"]) == 2
     assert "--adapter" in capsys.readouterr().err
+    # The camera's options: one error each, before anything is served.
+    assert main(["sim", str(scenario), "--ros2", "--camera-setting", "hfov=190"]) == 2
+    assert "camera setting 'hfov'" in capsys.readouterr().err
+    assert main(["sim", str(scenario), "--ros2", "--no-camera", "--camera-setting",
+                 "width=320"]) == 2
+    assert "--no-camera" in capsys.readouterr().err
+    assert main(["sim", str(scenario), "--ros2", "--camera-rate", "50"]) == 2
+    assert "--camera-rate" in capsys.readouterr().err
+    assert main(["sim", str(scenario), "--ros1", "--camera-setting", "width=320"]) == 2
+    assert "ROS 2 (--ros2) only" in capsys.readouterr().err
+    assert main(["mission", str(mission), "--scenario", str(scenario),
+                 "--people-source", "camera"]) == 2  # the built-in simulator has its sensor
+    assert "--people-source" in capsys.readouterr().err
+    assert main(["mission", str(mission), "--scenario", str(scenario), "--adapter", "ros1",
+                 "--people-source", "camera"]) == 2
+    assert "is for a ROS 2 robot" in capsys.readouterr().err
 
 
 def test_cli_the_challenge_on_a_robot_bad_options(tmp_path, capsys, one_room):
