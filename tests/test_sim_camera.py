@@ -135,3 +135,15 @@ def test_bad_camera_settings_are_one_clear_error():
             camera_from_arguments(True, settings)
     with pytest.raises(ConfigError, match="--no-camera"):
         camera_from_arguments(False, ["hfov=60"])
+
+
+def test_without_scikit_image_the_camera_is_one_error_naming_the_fix(monkeypatch):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "skimage" else real(name, *a))
+    with pytest.raises(ConfigError, match=r"scikit-image is not installed.*cogarch\[vision\].*"
+                                          r"--no-camera"):
+        camera_from_arguments(True, [])
+    assert camera_from_arguments(False, []) is None  # --no-camera needs neither

@@ -409,13 +409,22 @@ def camera_from_arguments(enabled: bool, settings: Sequence[str],
     spec changed by ``KEY=VALUE`` texts.
 
     Raises:
-        ConfigError: a text that is not KEY=VALUE, an unknown key, a bad value, or settings
-            with ``--no-camera``.
+        ConfigError: a text that is not KEY=VALUE, an unknown key, a bad value, settings
+            with ``--no-camera``, or no scikit-image or OpenCV to draw people with.
     """
     if not enabled:
         if settings:
             raise ConfigError("--camera-setting with --no-camera: leave one out", key=key)
         return None
+    import importlib.util
+
+    missing = [name for name, module in (("scikit-image", "skimage"), ("opencv", "cv2"))
+               if importlib.util.find_spec(module) is None]
+    if missing:
+        raise ConfigError(f"the simulated camera draws people from scikit-image's photos with "
+                          f"OpenCV, and {' and '.join(missing)} is not installed: install the "
+                          "vision extra (pip install 'cogarch[vision]') or serve with "
+                          "--no-camera", key="--no-camera")
     pairs: dict[str, str] = {}
     for text in settings:
         name, sep, value = text.partition("=")
