@@ -142,12 +142,13 @@ class Ros2Robot:
                  people_source: str | None = None) -> None:
         if people_source is None:
             people_source = "observations" if people_sensor is None else "camera"
-        if people_source not in PEOPLE_SOURCES or (people_source == "camera") != (
-                people_sensor is not None):
-            raise RosError(f"people source '{people_source}' (one of "
-                           f"{', '.join(PEOPLE_SOURCES)}) "
-                           f"{'needs' if people_source == 'camera' else 'takes no'} "
-                           "camera people sensor")
+        if people_source not in PEOPLE_SOURCES:
+            raise RosError(f"unknown people source '{people_source}' (expected one of "
+                           f"{', '.join(PEOPLE_SOURCES)})")
+        if (people_source == "camera") != (people_sensor is not None):
+            raise RosError("people source 'camera' needs a camera people sensor" if
+                           people_sensor is None else
+                           f"people source '{people_source}' takes no camera people sensor")
         self.people_source = people_source
         self.node = node
         self.topics = topics or RobotTopics()
