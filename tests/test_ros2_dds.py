@@ -650,3 +650,14 @@ def test_a_camera_people_source_without_a_camera_is_one_clear_error(tmp_path, on
     finally:
         robot.close()
         server.node.close()
+
+
+def test_the_people_source_must_match_the_people_sensor():
+    from cogarch.ros.ros2_robot import Ros2Robot
+
+    with pytest.raises(RosError, match="unknown people source 'cam'"):
+        Ros2Robot(None, people_source="cam")
+    with pytest.raises(RosError, match="'camera' needs a camera people sensor"):
+        Ros2Robot(None, people_source="camera")
+    with pytest.raises(RosError, match="'none' takes no camera people sensor"):
+        Ros2Robot(None, people_source="none", people_sensor=object())
