@@ -120,7 +120,10 @@ def test_the_elevator_challenge_over_dds_as_in_one_process(tmp_path):
     alone = run_challenge(challenge, seed=0, figures=False)
     assert alone.success, alone.score.reason
     d = str(domain())
-    done = serve_and_run(tmp_path, ["--ros2", "--loopback", "--domain-id", d],
+    # --no-camera: this mission reads the served people sensor (people/observations), not
+    # frames; rendering them for no reader costs 44-112 ms a frame on a 2-core machine, and a
+    # served run's outcome depends on how late its steps are.
+    done = serve_and_run(tmp_path, ["--ros2", "--loopback", "--domain-id", d, "--no-camera"],
                          ["--robot", "ros2", "--loopback", "--domain-id", d],
                          ok=lambda run: run.returncode == 0)
     run, wall = done.run, done.wall

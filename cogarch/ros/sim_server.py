@@ -109,6 +109,7 @@ class SimRobotServer:
         self.frames = 0
         self.render_seconds = 0.0
         if camera is not None:
+            camera.prepare()  # the people's pictures: never inside the paced loop
             self._camera_every = max(1, round(world.scenario.rate_hz / camera_rate_hz))
             self._image = node.writer(t.image, "sensor_msgs/msg/Image", "sensor_data")
             self._depth = node.writer(t.depth, "sensor_msgs/msg/Image", "sensor_data")

@@ -194,6 +194,13 @@ class SimCamera:
         # Level camera: a column's rays share a bearing, one cast per column does.
         self._per_column = s.pitch == 0.0
 
+    def prepare(self) -> None:
+        """Load (the first time on a machine: cut out, 10-35 s) every look's picture now.
+        A server calls this before it starts its clock: done lazily at the first person in
+        view, it stalled the served robot long enough for a mission's watchdog to stop it."""
+        for look in sorted(set(APPEARANCE.values())):
+            cutout_texture(look)
+
     # ------------------------------------------------------------------------ geometry
     def camera_pose(self, pose: tuple[float, float, float]) -> tuple[float, float, float]:
         """(x, y, yaw) of the optical centre in the map for a base pose."""
