@@ -41,7 +41,7 @@ def test_path_cost_equals_an_exact_dijkstra_on_a_real_map(corpus, where, name) -
     mcp = skimage_graph.MCP_Geometric(cell_cost, fully_connected=True)
     cumulative, _ = mcp.find_costs([tuple(start)], [tuple(goal)])
     assert result.cost == pytest.approx(cumulative[tuple(goal)], rel=1e-9)
-    assert path_cost(costmap.master, result.cells, planner) == pytest.approx(result.cost)
+    assert path_cost(costmap.master, result.search_cells, planner) == pytest.approx(result.cost)
     assert (grid[result.cells[:, 0], result.cells[:, 1]] < 253).all()
 
 
@@ -145,7 +145,7 @@ def test_coarse_to_fine_search_on_large_grids_stays_within_one_percent(corpus, w
         [tuple(start)], [tuple(goal)])
     assert cumulative[tuple(goal)] <= result.cost <= 1.01 * cumulative[tuple(goal)]
     assert (grid[result.cells[:, 0], result.cells[:, 1]] < 253).all()
-    steps = np.abs(np.diff(result.cells, axis=0)).max(axis=1)
+    steps = np.abs(np.diff(result.search_cells, axis=0)).max(axis=1)
     assert (steps == 1).all()  # a connected 8-neighbour chain
 
 

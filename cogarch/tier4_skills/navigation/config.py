@@ -50,7 +50,7 @@ _SCHEMA: dict[str, dict[str, Any]] = {
     "planner_server": {"expected_planner_frequency": _NUMBER, "neutral_cost": _NUMBER,
                        "cost_factor": _NUMBER, "tolerance": _NUMBER, "allow_unknown": bool,
                        "exact_search_max_cells": int, "coarse_factor": int,
-                       "corridor_margin": int},
+                       "corridor_margin": int, "smooth_path": bool},
     "controller_server": {"controller_frequency": _NUMBER, "xy_goal_tolerance": _NUMBER,
                           "yaw_goal_tolerance": _NUMBER, "required_movement_radius": _NUMBER,
                           "movement_time_allowance": _NUMBER, "zone_max_vel_x": _NUMBER,

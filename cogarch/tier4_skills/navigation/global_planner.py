@@ -32,6 +32,20 @@ from cogarch.tier4_skills.navigation.costmap import (
 )
 
 _SQRT2 = math.sqrt(2.0)
+_EVERYWHERE = np.ones((1, 1), dtype=np.bool_)  # the corridor of an unrestricted search
+
+
+def _resample(vertices: np.ndarray) -> np.ndarray:
+    """Points along the polyline through ``vertices`` (cell units), at most one cell apart,
+    so that the controller (which measures its distance to the path's points) and the
+    costs along the path see it as densely as a cell path."""
+    seg = np.diff(vertices, axis=0)
+    counts = np.maximum(1, np.ceil(np.hypot(seg[:, 0], seg[:, 1]) - 1e-9)).astype(np.int64)
+    which = np.repeat(np.arange(len(seg)), counts)
+    first = np.cumsum(counts) - counts
+    t = (np.arange(counts.sum()) - first[which]) / counts[which]
+    points = vertices[which] + seg[which] * t[:, None]
+    return np.vstack([points, vertices[-1:]])
 
 
 @dataclass
@@ -39,22 +53,29 @@ class PlanResult:
     """The outcome of one planning request.
 
     Attributes:
-        path: (x, y) cell centres in the map frame from start to goal; empty on failure.
-        cost: the path's cost in the planner's units (inf on failure).
-        cells: (row, col) of each path cell.
+        path: (x, y) points in the map frame from start to goal, at most one cell apart (the
+            straightened path, or the cell centres when smoothing is off); empty on failure.
+        cost: the cost of the search's cell path (``search_cells``) in the planner's units,
+            as an exact Dijkstra on the cell graph would give it (inf on failure).
+        cells: (row, col) of the cell under each point of ``path``.
+        search_cells: (row, col) of the 8-connected cell path the search found.
         goal_cell: the cell actually planned to (it differs when the goal was moved off an
             obstacle).
         reason: why planning failed, or "" on success.
-        expanded: cells the search expanded.
+        expanded: cells the search expanded (coarse and fine ones together).
+        search: "exact" (A* over the whole grid: the optimum) or "coarse-to-fine".
         recoverable: false when no recovery can help (a start or goal off the costmap).
     """
 
     path: list[tuple[float, float]] = field(default_factory=list)
     cost: float = math.inf
     cells: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
+    search_cells: np.ndarray = field(
+        default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
     goal_cell: tuple[int, int] | None = None
     reason: str = ""
     expanded: int = 0
+    search: str = "exact"
     recoverable: bool = True
 
     @property
@@ -106,9 +127,14 @@ def _heap_pop(keys: np.ndarray, items: np.ndarray, size: int) -> tuple[int, int]
 @njit(cache=True)
 def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: float,
            allow_unknown: bool, escape_penalty: float, g: np.ndarray, parent: np.ndarray,
-           mark: np.ndarray, search: int) -> tuple[np.ndarray, float, int]:
+           mark: np.ndarray, search: int, corridor: np.ndarray, row_block: np.ndarray,
+           col_block: np.ndarray, budget: int) -> tuple[np.ndarray, float, int]:
     # g, parent and mark are a workspace reused across searches: a cell's g is only valid
     # when mark == 2 * search (open) or 2 * search + 1 (closed), so nothing is reset.
+    # Only cells whose block (row_block[row], col_block[col]) is set in ``corridor`` are
+    # entered (a (1, 1) mask and zero blocks: everywhere; lookups, since an integer division
+    # per neighbour would cost as much as the rest of the loop). After ``budget`` expansions
+    # the search gives up with cost -1 (the caller then switches to coarse-to-fine).
     height, width = costs.shape
     flat = costs.ravel()
     open_mark = 2 * search
@@ -150,7 +176,10 @@ def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: flo
         expanded += 1
         if u == goal:
             break
-        ur, uc = u // width, u % width
+        if expanded >= budget:
+            return np.zeros(0, dtype=np.int64), -1.0, expanded
+        ur = u // width
+        uc = u - ur * width
         cost_u = lut[flat[u]] if u != start else start_cost
         for k in range(8):
             vr = ur + drows[k]
@@ -158,7 +187,7 @@ def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: flo
             if vr < 0 or vr >= height or vc < 0 or vc >= width:
                 continue
             v = vr * width + vc
-            if mark[v] == closed_mark:
+            if mark[v] == closed_mark or not corridor[row_block[vr], col_block[vc]]:
                 continue
             cost_v = lut[flat[v]]
             if cost_v == np.inf:
@@ -194,6 +223,145 @@ def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: flo
     return path, g[goal], expanded
 
 
+
+@njit(cache=True)
+def _taut(costs: np.ndarray, cells: np.ndarray, neutral: float, factor: float,
+          allow_unknown: bool) -> np.ndarray:
+    """Indices into ``cells`` (a flat-index cell path) of the vertices of its cost-aware
+    string-pulled version.
+
+    From each vertex the next is the farthest path cell, found by doubling then bisecting,
+    whose straight segment (centre to centre) crosses only enterable cells and costs no more
+    than the path it replaces: the segment's cost is the exact line integral of the cell cost
+    (length inside each cell times ``neutral + factor * cost``), the path's is its cell-graph
+    cost. On open floor every visible cell qualifies, so the zig-zag of 8-connected moves
+    becomes one straight segment; near costs the path is only straightened where that is no
+    dearer.
+    """
+    height, width = costs.shape
+    flat = costs.ravel()
+    lut = np.empty(256)
+    for c in range(253):
+        lut[c] = neutral + factor * c
+    lut[253] = np.inf
+    lut[254] = np.inf
+    lut[255] = neutral if allow_unknown else np.inf
+    n = cells.size
+    # The cell-graph cost along the path (escape cells count as dear; no segment touches
+    # them, since a segment may only cross enterable cells).
+    cum = np.zeros(n)
+    dear = neutral + factor * 253.0
+    for i in range(1, n):
+        a, b = cells[i - 1], cells[i]
+        ca, cb = min(lut[flat[a]], dear), min(lut[flat[b]], dear)
+        step = 1.4142135623730951 if (a // width != b // width and a % width != b % width) \
+            else 1.0
+        cum[i] = cum[i - 1] + step * 0.5 * (ca + cb)
+    vertices = np.empty(n, dtype=np.int64)
+    vertices[0] = 0
+    count = 1
+    a = 0
+    while a < n - 1:
+        best = a + 1
+        bad = -1
+        j = a + 2
+        while True:  # double the reach while the segment qualifies...
+            if j > n - 1:
+                j = n - 1
+            if j <= best:
+                break
+            if _segment_cost(flat, width, lut, cells[a], cells[j]) <= \
+                    (cum[j] - cum[a]) * (1.0 + 1e-9) + 1e-9:
+                best = j
+                j = a + 2 * (j - a)
+            else:
+                bad = j
+                break
+        if bad > 0:  # ...then bisect between the last that did and the first that did not
+            while bad - best > 1:
+                mid = (best + bad) // 2
+                if _segment_cost(flat, width, lut, cells[a], cells[mid]) <= \
+                        (cum[mid] - cum[a]) * (1.0 + 1e-9) + 1e-9:
+                    best = mid
+                else:
+                    bad = mid
+        vertices[count] = best
+        count += 1
+        a = best
+    return vertices[:count]
+
+
+@njit(cache=True)
+def _segment_cost(flat: np.ndarray, width: int, lut: np.ndarray, a: int, b: int) -> float:
+    """Line integral of the cell cost from the centre of cell ``a`` to that of ``b`` (flat
+    indices), in cell lengths; inf when it crosses a cell that is not entered. The cells are
+    walked in order (Amanatides & Woo); where the line passes exactly through a corner, both
+    cells beside it must be enterable too (a segment never squeezes between two obstacles)."""
+    ar, ac = a // width, a % width
+    br, bc = b // width, b % width
+    dr, dc = br - ar, bc - ac
+    length = math.sqrt(dr * dr + dc * dc)
+    step_r = 1 if dr > 0 else -1
+    step_c = 1 if dc > 0 else -1
+    delta_r = 1.0 / abs(dr) if dr != 0 else np.inf
+    delta_c = 1.0 / abs(dc) if dc != 0 else np.inf
+    next_r = 0.5 * delta_r
+    next_c = 0.5 * delta_c
+    r, c = ar, ac
+    t = 0.0
+    total = 0.0
+    while True:
+        cost = lut[flat[r * width + c]]
+        if cost == np.inf:
+            return np.inf
+        t_next = min(next_r, next_c, 1.0)
+        total += (t_next - t) * cost
+        if t_next >= 1.0:
+            break
+        t = t_next
+        if next_r < next_c:
+            r += step_r
+            next_r += delta_r
+        elif next_c < next_r:
+            c += step_c
+            next_c += delta_c
+        else:
+            if lut[flat[(r + step_r) * width + c]] == np.inf or \
+                    lut[flat[r * width + c + step_c]] == np.inf:
+                return np.inf
+            r += step_r
+            c += step_c
+            next_r += delta_r
+            next_c += delta_c
+    return total * length
+
+
+@njit(cache=True)
+def _coarsen(grid: np.ndarray, k: int, allow_unknown: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Two copies of ``grid`` with k x k cells per cell: the dearest cost of each block
+    (LETHAL when any of its cells is not entered) and the cheapest (LETHAL when none is).
+    Cells past the grid's edge are left out; unknown cells cost 0 when entered."""
+    h, w = grid.shape
+    hc, wc = (h + k - 1) // k, (w + k - 1) // k
+    dear = np.zeros((hc, wc), dtype=np.uint8)
+    cheap = np.full((hc, wc), 254, dtype=np.uint8)
+    for r in range(h):
+        rc = r // k
+        for c in range(w):
+            v = grid[r, c]
+            if v == 255 and allow_unknown:
+                v = 0
+            cc = c // k
+            if v >= 253:
+                dear[rc, cc] = 254
+            else:
+                if v > dear[rc, cc]:
+                    dear[rc, cc] = v
+                if v < cheap[rc, cc]:
+                    cheap[rc, cc] = v
+    return dear, cheap
+
+
 class GlobalPlanner:
     """Plans a path on a costmap from the robot to a goal.
 
@@ -207,16 +375,20 @@ class GlobalPlanner:
         escape_penalty: extra cost per cell when the start is inside an inscribed or personal
             zone and the path has to leave it.
         exact_search_max_cells: grids up to this size get an exact A* over the whole grid;
-            larger ones are searched coarse-to-fine (see :meth:`_corridor`).
+            on larger ones the exact A* gets a budget of expansions (a few times the octile
+            distance) and, past it, the search goes coarse-to-fine (see :meth:`_corridor`).
         coarse_factor: fine cells per coarse cell side for the coarse-to-fine search.
         corridor_margin: coarse cells either side of the coarse path searched at full
             resolution.
+        smooth_path: straighten the cell path where that costs no more (see :func:`_taut`);
+            false returns the 8-connected cell path itself.
     """
 
     def __init__(self, *, neutral_cost: float = 50.0, cost_factor: float = 3.0,
                  allow_unknown: bool = False, tolerance: float = 0.5,
                  escape_penalty: float = 1000.0, exact_search_max_cells: int = 600_000,
-                 coarse_factor: int = 2, corridor_margin: int = 4) -> None:
+                 coarse_factor: int = 4, corridor_margin: int = 1,
+                 smooth_path: bool = True) -> None:
         if not neutral_cost > 0:
             raise ConfigError(f"must be > 0, got {neutral_cost}", key="neutral_cost")
         if not cost_factor >= 0:
@@ -234,19 +406,32 @@ class GlobalPlanner:
         self.exact_search_max_cells = int(exact_search_max_cells)
         self.coarse_factor = int(coarse_factor)
         self.corridor_margin = int(corridor_margin)
+        self.smooth_path = bool(smooth_path)
         self._workspaces: dict[int, list] = {}
+        self._blocks: dict[tuple[int, int, int], tuple[np.ndarray, np.ndarray]] = {}
 
     def _search(self, costs: np.ndarray, start: int, goal: int, neutral: float,
-                factor: float) -> tuple[np.ndarray, float, int]:
-        """One A* search, with a workspace kept per grid size (no per-search allocation)."""
+                factor: float, corridor: np.ndarray | None = None, block: int = 1,
+                budget: int = 2**62) -> tuple[np.ndarray, float, int]:
+        """One A* search, with a workspace kept per grid size (no per-search allocation);
+        within ``corridor`` (blocks of ``block`` cells) when given; cost -1 past ``budget``."""
         n = costs.size
         space = self._workspaces.get(n)
         if space is None or space[3] >= 2**30:
             space = [np.empty(n), np.empty(n, dtype=np.int64), np.zeros(n, dtype=np.int32), 0]
             self._workspaces[n] = space
         space[3] += 1
+        h, w = costs.shape
+        if corridor is None:
+            corridor, block = _EVERYWHERE, max(h, w)
+        key = (h, w, block)
+        blocks = self._blocks.get(key)
+        if blocks is None:
+            blocks = (np.arange(h) // block, np.arange(w) // block)
+            self._blocks[key] = blocks
         return _astar(costs, start, goal, neutral, factor, self.allow_unknown,
-                      self.escape_penalty, space[0], space[1], space[2], space[3])
+                      self.escape_penalty, space[0], space[1], space[2], space[3], corridor,
+                      blocks[0], blocks[1], budget)
 
     def cell_cost(self, cost: int) -> float:
         """The navfn-style cost of crossing one cell of costmap value ``cost``."""
@@ -287,64 +472,83 @@ class GlobalPlanner:
         grid = np.ascontiguousarray(grid)
         cells = np.zeros(0, dtype=np.int64)
         expanded = 0
+        search = "exact"
         if grid.size > self.exact_search_max_cells:
-            corridor, expanded = self._corridor(grid, (sr, sc), (gr, gc))
-            if corridor is not None:
-                cells, cost, fine = self._search(np.where(corridor, grid, LETHAL_OBSTACLE),
-                                                     start_index, goal_index, self.neutral_cost,
-                                                     self.cost_factor)
-                expanded += fine
+            # Exact while it is quick: a path across open floor expands about its octile
+            # length in cells. Past a few times that (a detour, a maze), coarse-to-fine.
+            dr, dc = abs(sr - gr), abs(sc - gc)
+            budget = int(4 * (max(dr, dc) + (_SQRT2 - 1.0) * min(dr, dc))) + 1000
+            cells, cost, expanded = self._search(grid, start_index, goal_index,
+                                                 self.neutral_cost, self.cost_factor,
+                                                 budget=budget)
+            if cost < 0:
+                corridor, coarse = self._corridor(grid, (sr, sc), (gr, gc))
+                expanded += coarse
+                if corridor is not None:
+                    cells, cost, fine = self._search(grid, start_index, goal_index,
+                                                     self.neutral_cost, self.cost_factor,
+                                                     corridor, self.coarse_factor)
+                    expanded += fine
+                    search = "coarse-to-fine"
         if cells.size == 0:  # small grid, or the corridor missed: search the whole grid
             cells, cost, more = self._search(grid, start_index, goal_index, self.neutral_cost,
                                              self.cost_factor)
             expanded += more
+            search = "exact"
         if cells.size == 0:
             return PlanResult(goal_cell=(gr, gc), expanded=int(expanded),
                               reason=f"no path from ({start[0]:.2f}, {start[1]:.2f}) to "
                                      f"({goal[0]:.2f}, {goal[1]:.2f}): the goal is cut off by "
                                      f"obstacles or personal zones")
         rows, cols = np.divmod(cells, width)
+        search_cells = np.stack([rows, cols], axis=1)
+        if self.smooth_path and cells.size > 2:
+            vertices = _taut(grid, cells, self.neutral_cost, self.cost_factor,
+                             self.allow_unknown)
+            points = _resample(search_cells[vertices].astype(np.float64) + 0.5)
+        else:
+            points = search_cells + 0.5
         res = costmap.resolution
-        xs = costmap.origin_x + (cols + 0.5) * res
-        ys = costmap.origin_y + (rows + 0.5) * res
+        xs = costmap.origin_x + points[:, 1] * res
+        ys = costmap.origin_y + points[:, 0] * res
         return PlanResult(path=list(zip(xs.tolist(), ys.tolist())), cost=float(cost),
-                          cells=np.stack([rows, cols], axis=1), goal_cell=(int(gr), int(gc)),
-                          expanded=int(expanded))
+                          cells=np.floor(points).astype(np.int64), search_cells=search_cells,
+                          goal_cell=(int(gr), int(gc)), expanded=int(expanded), search=search)
 
     def _corridor(self, grid: np.ndarray, start: tuple[int, int],
                   goal: tuple[int, int]) -> tuple[np.ndarray | None, int]:
-        """Fine cells near an A* path on a coarse copy of the grid (None without one), and
-        the coarse cells expanded.
+        """The coarse cells near A* paths on two coarse copies of the grid (None without
+        either path), and the coarse cells expanded.
 
-        A coarse cell is passable when any of its fine cells is, at the cheapest of their
-        costs, so no passage is lost; the fine search then runs inside the coarse path
-        widened by ``corridor_margin`` coarse cells. On large grids this trades the
-        guaranteed optimum for speed (measured within 1 % in benchmarks/bench_navigation.py).
+        On the dear copy a coarse cell is passable only when all of its fine cells are, at the
+        dearest of their costs: its path never crosses a thin wall, so the fine search inside
+        it always finds a way, but it misses passages narrower than about two coarse cells. On
+        the cheap copy a coarse cell is passable when any fine cell is, at the cheapest cost:
+        it keeps every passage but may lead through a thin wall. The fine search runs in the
+        union of both paths widened by ``corridor_margin`` coarse cells. On large grids this
+        trades the guaranteed optimum for speed (measured in benchmarks/bench_navigation.py).
         """
         k = self.coarse_factor
-        h, w = grid.shape
-        hc, wc = -(-h // k), -(-w // k)
-        padded = np.full((hc * k, wc * k), LETHAL_OBSTACLE, dtype=np.uint8)
-        passable = grid < INSCRIBED_INFLATED_OBSTACLE
-        if self.allow_unknown:
-            passable |= grid == NO_INFORMATION
-        padded[:h, :w] = np.where(passable, np.where(grid == NO_INFORMATION, 0, grid),
-                                  LETHAL_OBSTACLE)
-        # Two single-axis reductions: much faster than one over axes (1, 3).
-        coarse = np.ascontiguousarray(
-            padded.reshape(hc, k, wc * k).min(axis=1).reshape(hc, wc, k).min(axis=2))
-        for r, c in (start, goal):  # the endpoints' blocks stay open (escape, tolerance)
-            coarse[r // k, c // k] = min(int(coarse[r // k, c // k]), MAX_NON_OBSTACLE)
-        path, _, expanded = self._search(coarse, (start[0] // k) * wc + start[1] // k,
+        dear, cheap = _coarsen(grid, k, self.allow_unknown)
+        hc, wc = dear.shape
+        mask = np.zeros((hc, wc), dtype=bool)
+        expanded = 0
+        found = False
+        for coarse in (dear, cheap):
+            for r, c in (start, goal):  # the endpoints' blocks stay open (escape, tolerance)
+                coarse[r // k, c // k] = min(int(coarse[r // k, c // k]), MAX_NON_OBSTACLE)
+            path, _, more = self._search(coarse, (start[0] // k) * wc + start[1] // k,
                                          (goal[0] // k) * wc + goal[1] // k,
                                          self.neutral_cost * k, self.cost_factor * k)
-        if path.size == 0:
+            expanded += more
+            if path.size:
+                mask[path // wc, path % wc] = True
+                found = True
+        if not found:
             return None, expanded
-        mask = np.zeros((hc, wc), dtype=bool)
-        mask[path // wc, path % wc] = True
         mask = ndimage.binary_dilation(mask, np.ones((3, 3), dtype=bool),
                                        iterations=self.corridor_margin)
-        return np.repeat(np.repeat(mask, k, axis=0), k, axis=1)[:h, :w], expanded
+        return mask, expanded
 
     def _enterable(self, cost: int) -> bool:
         if cost == NO_INFORMATION:

@@ -52,12 +52,16 @@ planner_server:
   cost_factor: 3.0
   tolerance: 0.5                    # m: a goal on an obstacle moves to a free cell this near
   allow_unknown: false
-  # Grids larger than this are searched coarse-to-fine: A* on cells coarse_factor times
-  # bigger, then full resolution within corridor_margin coarse cells of that path (measured
-  # within 1 % of the optimum and ~10x faster on a 1000 x 1700 floor; smaller grids are exact).
+  # On grids larger than this the exact A* gets a budget of expansions (4x the octile
+  # distance); past it the search goes coarse-to-fine: A* on cells coarse_factor times
+  # bigger, then full resolution within corridor_margin coarse cells of that path (figures
+  # in benchmarks/bench_navigation.py; smaller grids are always exact).
   exact_search_max_cells: 600000
-  coarse_factor: 2
-  corridor_margin: 4
+  coarse_factor: 4
+  corridor_margin: 1
+  # Straighten the 8-connected cell path wherever a straight segment costs no more (any
+  # angle, no zig-zag); false follows the cell path itself.
+  smooth_path: true
 
 controller_server:
   controller_frequency: 10.0        # Hz
