@@ -1,4 +1,4 @@
-"""Navigation: social layer update, global plans (a house map, a 1000 x 1700 floor) and a DWA step.
+"""Navigation: social layer update, global plans (a house map, 1-2 M cell floors) and a DWA step.
 
 The house is small_house from the reference corpus ../shared/data where it is present (as for
 developers and CI), else the project's own tests/data/maps/house.yaml (a fresh clone); the row
@@ -8,6 +8,14 @@ Global plans are timed in CPU time (the machine is shared; wall time is in the r
 References are measured in the same run: Lu & Smart's layer for the social layer, scikit-image's
 MCP (an exact Cython Dijkstra with the same edge costs) for path cost and time, and
 networkx.astar_path on the same grid graph.
+
+Large floors (issue 21: Nav2's NavFn plans Nav2's 1006 x 1674 warehouse in 9-23 ms with A*):
+a generated 1000 x 1700 office floor, and Nav2's warehouse map where ../shared/data (or
+COGARCH_SHARED_DATA) holds maps/warehouse.yaml, each as NavFn was measured (static layer only,
+unknown blocked). Per start/goal pair the planner and the project's exact A* (the same planner
+with no cell limit) are timed in the same run, with cells expanded and path length; the length
+is compared with a lazy Theta* path (Nash, Koenig & Tovey 2010: any-angle A* on the same cells
+and the same line-of-sight rule), the stand-in here for the shortest any-angle path.
 """
 
 from __future__ import annotations
@@ -17,16 +25,20 @@ import statistics
 import time
 from pathlib import Path
 
+import os
+
 import numpy as np
+from numba import njit
 
 from cogarch.tier4_skills.navigation.config import default_config
 from cogarch.tier4_skills.navigation.costmap import (
     Bounds,
     INSCRIBED_INFLATED_OBSTACLE,
+    NO_INFORMATION,
     Costmap2D,
     LayeredCostmap,
 )
-from cogarch.tier4_skills.navigation.global_planner import GlobalPlanner
+from cogarch.tier4_skills.navigation.global_planner import GlobalPlanner, _heap_pop, _heap_push
 from cogarch.tier4_skills.navigation.inflation_layer import InflationLayer
 from cogarch.tier4_skills.navigation.local_planner import DWAPlanner
 from cogarch.tier4_skills.navigation.occupancy_map import OccupancyMap, load_map
@@ -102,25 +114,9 @@ def _social_layer_rows(quick: bool) -> list[dict]:
 
 
 def _office_floor() -> Costmap2D:
-    """A 1000 x 1700 cell (50 x 85 m) floor: 10 x 11 rooms with doors, furniture, inflated."""
-    rng = np.random.default_rng(1)
-    h, w = 1000, 1700
-    occupied = np.zeros((h, w), dtype=bool)
-    occupied[::100, :] = True
-    occupied[:, ::155] = True
-    occupied[-1, :] = occupied[:, -1] = True
-    for row in range(0, h - 1, 100):
-        for col in range(0, w - 1, 155):
-            door_r = row + int(rng.integers(20, 70))
-            door_c = col + int(rng.integers(20, 120))
-            occupied[door_r:door_r + 20, col] = False  # a door in the west wall
-            if row > 0:
-                occupied[row, door_c:door_c + 20] = False  # and one in the south wall
-            for _ in range(3):  # furniture
-                r, c = row + int(rng.integers(15, 75)), col + int(rng.integers(15, 125))
-                occupied[r:r + 10, c:c + 16] = True
-    occupied[0, :] = occupied[:, 0] = True
-    floor = OccupancyMap(np.where(occupied, 100, 0).astype(np.int8), 0.05)
+    """The office floor of :func:`_office_occupancy`, inflated."""
+    floor = _office_occupancy()
+    h, w = floor.height, floor.width
     costmap = LayeredCostmap(Costmap2D(w, h, 0.05), robot_radius=0.27)
     costmap.add_layer(StaticLayer(occupancy_map=floor))
     costmap.add_layer(InflationLayer(inflation_radius=0.55, cost_scaling_factor=3.0))
@@ -224,6 +220,240 @@ def _plan_rows(name: str, costmap: Costmap2D, target_ms: float, pairs: int, repe
     return rows
 
 
+@njit(cache=True)
+def _sight(free: np.ndarray, ar: int, ac: int, br: int, bc: int) -> bool:
+    """Whether the segment between two cell centres crosses only free cells (the planner's
+    rule: through an exact corner both cells beside it must be free too)."""
+    dr, dc = br - ar, bc - ac
+    step_r = 1 if dr > 0 else -1
+    step_c = 1 if dc > 0 else -1
+    delta_r = 1.0 / abs(dr) if dr != 0 else np.inf
+    delta_c = 1.0 / abs(dc) if dc != 0 else np.inf
+    next_r, next_c = 0.5 * delta_r, 0.5 * delta_c
+    r, c = ar, ac
+    while True:
+        if not free[r, c]:
+            return False
+        if min(next_r, next_c) >= 1.0:
+            return True
+        if next_r < next_c:
+            r += step_r
+            next_r += delta_r
+        elif next_c < next_r:
+            c += step_c
+            next_c += delta_c
+        else:
+            if not free[r + step_r, c] or not free[r, c + step_c]:
+                return False
+            r += step_r
+            c += step_c
+            next_r += delta_r
+            next_c += delta_c
+
+
+@njit(cache=True)
+def _lazy_theta(free: np.ndarray, start: int, goal: int) -> tuple[float, int]:
+    """Lazy Theta* on cell centres (8 neighbours, Euclidean heuristic): (length in cells,
+    expanded); inf when the goal is cut off."""
+    h, w = free.shape
+    n = h * w
+    g = np.full(n, np.inf)
+    parent = np.full(n, -1, dtype=np.int64)
+    closed = np.zeros(n, dtype=np.bool_)
+    drs = np.array([-1, -1, -1, 0, 0, 1, 1, 1])
+    dcs = np.array([-1, 0, 1, -1, 1, -1, 0, 1])
+    gr, gc = goal // w, goal % w
+    keys = np.empty(1 << 16)
+    items = np.empty(1 << 16, dtype=np.int64)
+    g[start] = 0.0
+    parent[start] = start
+    size = _heap_push(keys, items, 0, 0.0, start)
+    expanded = 0
+    while size > 0:
+        s, size = _heap_pop(keys, items, size)
+        if closed[s]:
+            continue
+        sr, sc = s // w, s % w
+        p = parent[s]
+        pr, pc = p // w, p % w
+        if not _sight(free, pr, pc, sr, sc):  # lazy: the assumed parent is not in sight
+            best, best_parent = np.inf, -1
+            for k in range(8):
+                qr, qc = sr + drs[k], sc + dcs[k]
+                if 0 <= qr < h and 0 <= qc < w and closed[qr * w + qc]:
+                    d = g[qr * w + qc] + math.hypot(drs[k], dcs[k])
+                    if d < best:
+                        best, best_parent = d, qr * w + qc
+            g[s], parent[s] = best, best_parent
+            p = best_parent
+            pr, pc = p // w, p % w
+        closed[s] = True
+        expanded += 1
+        if s == goal:
+            return g[s], expanded
+        for k in range(8):
+            vr, vc = sr + drs[k], sc + dcs[k]
+            if vr < 0 or vr >= h or vc < 0 or vc >= w or not free[vr, vc]:
+                continue
+            v = vr * w + vc
+            if closed[v]:
+                continue
+            d = g[p] + math.hypot(vr - pr, vc - pc)
+            if d < g[v]:
+                g[v] = d
+                parent[v] = p
+                if size == keys.size:
+                    grown_keys = np.empty(2 * size)
+                    grown_items = np.empty(2 * size, dtype=np.int64)
+                    grown_keys[:size] = keys[:size]
+                    grown_items[:size] = items[:size]
+                    keys, items = grown_keys, grown_items
+                size = _heap_push(keys, items, size, d + math.hypot(vr - gr, vc - gc), v)
+    return np.inf, expanded
+
+
+def _static_costmap(occupancy: OccupancyMap) -> Costmap2D:
+    """The costmap NavFn was measured on: static layer only, unknown cells blocked."""
+    costmap = LayeredCostmap(Costmap2D(occupancy.width, occupancy.height, occupancy.resolution,
+                                       occupancy.origin[0], occupancy.origin[1],
+                                       default_value=NO_INFORMATION))
+    costmap.add_layer(StaticLayer(occupancy_map=occupancy))
+    costmap.update(0.0, 0.0)
+    return costmap.master
+
+
+def _office_occupancy() -> OccupancyMap:
+    """A 1000 x 1700 cell (50 x 85 m) floor: 10 x 11 rooms with doors, furniture."""
+    rng = np.random.default_rng(1)
+    h, w = 1000, 1700
+    occupied = np.zeros((h, w), dtype=bool)
+    occupied[::100, :] = True
+    occupied[:, ::155] = True
+    occupied[-1, :] = occupied[:, -1] = True
+    for row in range(0, h - 1, 100):
+        for col in range(0, w - 1, 155):
+            door_r = row + int(rng.integers(20, 70))
+            door_c = col + int(rng.integers(20, 120))
+            occupied[door_r:door_r + 20, col] = False  # a door in the west wall
+            if row > 0:
+                occupied[row, door_c:door_c + 20] = False  # and one in the south wall
+            for _ in range(3):  # furniture
+                r, c = row + int(rng.integers(15, 75)), col + int(rng.integers(15, 125))
+                occupied[r:r + 10, c:c + 16] = True
+    occupied[0, :] = occupied[:, 0] = True
+    return OccupancyMap(np.where(occupied, 100, 0).astype(np.int8), 0.05)
+
+
+def _far_pairs(grid: np.ndarray, count: int, seed: int) -> list[tuple[tuple, tuple]]:
+    """Free cells of the largest connected floor area, at least half the diagonal apart."""
+    from scipy import ndimage
+
+    labels, _ = ndimage.label(grid < INSCRIBED_INFLATED_OBSTACLE, np.ones((3, 3)))
+    largest = int(np.argmax(np.bincount(labels.ravel())[1:])) + 1
+    free = np.argwhere((labels == largest) & (grid == 0))
+    rng = np.random.default_rng(seed)
+    diagonal = math.hypot(*grid.shape)
+    pairs = []
+    while len(pairs) < count:
+        a, b = free[rng.integers(len(free), size=2)]
+        if math.hypot(*(a - b)) >= diagonal / 2:
+            pairs.append((tuple(int(x) for x in a), tuple(int(x) for x in b)))
+    return pairs
+
+
+def _zigzags(path: np.ndarray) -> int:
+    """Turns of opposite sign less than two cells apart (a staircase), in cell units."""
+    seg = np.diff(path, axis=0)
+    seg = seg[np.hypot(seg[:, 0], seg[:, 1]) > 1e-9]
+    if len(seg) < 3:
+        return 0
+    cross = seg[:-1, 0] * seg[1:, 1] - seg[:-1, 1] * seg[1:, 0]
+    turns = np.nonzero(np.abs(cross) > 1e-9)[0]  # turn at the start of segment i + 1
+    count = 0
+    for a, b in zip(turns[:-1], turns[1:]):
+        between = np.hypot(*seg[a + 1:b + 1].T).sum()
+        if np.sign(cross[a]) != np.sign(cross[b]) and between < 2.0:
+            count += 1
+    return count
+
+
+def _large_floor_rows(name: str, costmap: Costmap2D, pairs: int, repeats: int) -> list[dict]:
+    """Per pair: the planner and the exact A* (time, cells expanded, length), lazy Theta*."""
+    planner = GlobalPlanner()
+    exact = GlobalPlanner(exact_search_max_cells=costmap.grid.size)
+    grid = np.ascontiguousarray(costmap.grid)
+    free = grid < INSCRIBED_INFLATED_OBSTACLE
+    res = costmap.resolution
+    worst_ms, worst_ratio, worst_length, zigzags = 0.0, 0.0, -math.inf, 0
+    notes = []
+    for start, goal in _far_pairs(grid, pairs, seed=2):
+        start_xy = costmap.map_to_world(start[1], start[0])
+        goal_xy = costmap.map_to_world(goal[1], goal[0])
+        figures = []
+        for who in (planner, exact):
+            result = who.plan(costmap, start_xy, goal_xy)  # load the numba cache once
+            samples = []
+            for _ in range(repeats):
+                cpu = time.process_time()
+                result = who.plan(costmap, start_xy, goal_xy)
+                samples.append(time.process_time() - cpu)
+            points = (np.asarray(result.path) - [costmap.origin_x, costmap.origin_y]) / res
+            length = float(np.hypot(*np.diff(points, axis=0).T).sum()) * res
+            figures.append((_median_ms(samples), result, length, points))
+        (ms, result, length, points), (exact_ms, exact_result, exact_length, _) = figures
+        theta_cells, theta_expanded = _lazy_theta(free, start[0] * grid.shape[1] + start[1],
+                                                  goal[0] * grid.shape[1] + goal[1])
+        theta = theta_cells * res
+        over = (length - theta) / theta * 100.0
+        worst_ms = max(worst_ms, ms)
+        worst_ratio = max(worst_ratio, ms / exact_ms)
+        worst_length = max(worst_length, over)
+        zigzags += _zigzags(points)
+        vertices = len(_vertices(points))
+        notes.append(f"{start}->{goal}: {ms:.0f} ms, {result.expanded} cells "
+                     f"({result.search}), {length:.2f} m ({vertices} vertices), cost "
+                     f"{(result.cost / exact_result.cost - 1) * 100:+.2f} % | exact "
+                     f"{exact_ms:.0f} ms, {exact_result.expanded} cells, 8-connected "
+                     f"{_cell_length(exact_result.search_cells) * res:.2f} m | lazy Theta* "
+                     f"{theta:.2f} m, {theta_expanded} cells")
+    per_pair = "; ".join(notes)
+    return [
+        {"benchmark": f"global plan across {name}, slowest of {pairs} far pairs",
+         "measured": worst_ms, "unit": "ms CPU", "target": "<= 20 ms (NavFn A*) and <= exact",
+         "passed": worst_ms <= 20.0 and worst_ratio <= 1.0,
+         "reference": f"worst time / exact A*'s in the same run: {worst_ratio:.2f}; "
+                      f"per pair (planner | exact A* | lazy Theta*): {per_pair}"},
+        {"benchmark": f"global path length over lazy Theta*, {name}", "measured": worst_length,
+         "unit": "% (worst pair)", "target": "<= 1 %, no zig-zag",
+         "passed": worst_length <= 1.0 and zigzags == 0,
+         "reference": f"{zigzags} zig-zags (opposite turns < 2 cells apart) over all pairs; "
+                      f"lazy Theta* on the same cells and line-of-sight rule"},
+    ]
+
+
+def _vertices(points: np.ndarray) -> np.ndarray:
+    """The corners of a polyline given by dense points (collinear points dropped)."""
+    seg = np.diff(points, axis=0)
+    cross = seg[:-1, 0] * seg[1:, 1] - seg[:-1, 1] * seg[1:, 0]
+    return np.concatenate([[0], np.nonzero(np.abs(cross) > 1e-9)[0] + 1, [len(points) - 1]])
+
+
+def _cell_length(cells: np.ndarray) -> float:
+    steps = np.abs(np.diff(cells, axis=0)).sum(axis=1)
+    return float(np.where(steps == 2, math.sqrt(2.0), 1.0).sum())
+
+
+def warehouse_map() -> OccupancyMap | None:
+    """Nav2's warehouse map from the reference corpus, or None (with one line) without it."""
+    repo = Path(__file__).resolve().parents[1]
+    corpus = Path(os.environ.get("COGARCH_SHARED_DATA") or repo.parent / "shared" / "data")
+    path = corpus / "maps" / "warehouse.yaml"
+    if not path.is_file():
+        print(f"   skipped: Nav2's warehouse map, not found at {path}")
+        return None
+    return load_map(path)
+
+
 def house_map() -> OccupancyMap:
     """small_house from ../shared/data beside the checkout, else the project's own house."""
     repo = Path(__file__).resolve().parents[1]
@@ -262,5 +492,13 @@ def run(quick: bool) -> list[dict]:
                        5 if quick else 10, True)
     rows += _plan_rows("a 1000x1700 office floor", _office_floor(), 250.0, 2 if quick else 4,
                        3 if quick else 5, False)
+    pairs, repeats = (2, 1) if quick else (4, 3)
+    rows += _large_floor_rows("the office floor (static layer only)",
+                              _static_costmap(_office_occupancy()), pairs, repeats)
+    warehouse = warehouse_map()
+    if warehouse is not None:
+        rows += _large_floor_rows(f"Nav2's warehouse ({warehouse.width}x{warehouse.height}, "
+                                  f"static layer only)", _static_costmap(warehouse), pairs,
+                                  repeats)
     rows.append(_local_planner_row(quick))
     return rows

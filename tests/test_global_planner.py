@@ -139,7 +139,8 @@ def test_coarse_to_fine_search_on_large_grids_stays_within_one_percent(corpus, w
     coarse_to_fine = GlobalPlanner(exact_search_max_cells=0)  # every grid counts as large
     result = coarse_to_fine.plan(costmap.master, costmap.master.map_to_world(start[1], start[0]),
                                  costmap.master.map_to_world(goal[1], goal[0]))
-    assert result.ok
+    # Corner to corner through the house's rooms overruns the exact search's budget.
+    assert result.ok and result.search == "coarse-to-fine"
     cell_cost = np.where(grid < 253, 50.0 + 3.0 * grid, np.inf)
     cumulative, _ = skimage_graph.MCP_Geometric(cell_cost, fully_connected=True).find_costs(
         [tuple(start)], [tuple(goal)])
@@ -170,3 +171,79 @@ def test_random_grids_match_an_exact_dijkstra_or_fail_when_it_finds_no_path() ->
             assert result.ok and result.cost == pytest.approx(exact, rel=1e-5)
         else:
             assert not result.ok and "no path" in result.reason
+
+
+def _length(path) -> float:
+    p = np.asarray(path)
+    return float(np.hypot(*np.diff(p, axis=0).T).sum())
+
+
+def test_a_path_across_open_floor_is_one_straight_segment() -> None:
+    costmap = Costmap2D(200, 120, 0.05)  # 10 x 6 m, all free
+    start, goal = (0.525, 0.525), (8.025, 4.025)  # cell centres, 150 x 70 cells apart
+    planner = GlobalPlanner()
+    result = planner.plan(costmap, start, goal)
+    assert result.ok
+    assert _length(result.path) == pytest.approx(math.hypot(7.5, 3.5), rel=1e-9)
+    p = np.asarray(result.path)
+    normal = np.array([-3.5, 7.5]) / math.hypot(7.5, 3.5)
+    assert np.abs((p - start) @ normal).max() < 1e-9  # every point on the line: no zig-zag
+    assert np.hypot(*np.diff(p, axis=0).T).max() <= 0.05 + 1e-9  # as dense as cells
+    # The 8-connected cell path the search found is longer (its cost is the exact optimum).
+    cells_length = 0.05 * (70 * math.sqrt(2) + 80)
+    assert result.cost == pytest.approx(50.0 * cells_length / 0.05)
+    raw = GlobalPlanner(smooth_path=False).plan(costmap, start, goal)
+    assert _length(raw.path) == pytest.approx(cells_length)
+    assert (raw.cells == raw.search_cells).all()
+
+
+def _line_cost(costmap: Costmap2D, path, planner: GlobalPlanner, samples: int = 20) -> float:
+    """The line integral of the cell cost along ``path`` (cell lengths), sampled finely."""
+    p = (np.asarray(path) - [costmap.origin_x, costmap.origin_y]) / costmap.resolution
+    total = 0.0
+    for a, b in zip(p[:-1], p[1:]):
+        t = (np.arange(samples) + 0.5) / samples
+        q = a + (b - a) * t[:, None]
+        values = costmap.grid[np.floor(q[:, 1]).astype(int), np.floor(q[:, 0]).astype(int)]
+        total += float(np.linalg.norm(b - a)) * float(planner.cell_cost(values).mean())
+    return total
+
+
+def test_straightened_paths_avoid_obstacles_and_cost_no_more_than_the_cell_path() -> None:
+    rng = np.random.default_rng(3)
+    planner = GlobalPlanner()
+    for _ in range(15):
+        costmap = Costmap2D(80, 60, 0.05)
+        grid = costmap.grid
+        grid[:] = rng.integers(0, 120, size=grid.shape)  # costs everywhere, never saturated
+        for _ in range(12):  # thin walls and blocks
+            r, c = rng.integers(0, 60), rng.integers(0, 80)
+            grid[r:r + rng.integers(1, 15), c:c + rng.integers(1, 4)] = LETHAL_OBSTACLE
+        free = np.argwhere(grid < 253)
+        start, goal = free[rng.integers(len(free), size=2)]
+        result = planner.plan(costmap, costmap.map_to_world(start[1], start[0]),
+                              costmap.map_to_world(goal[1], goal[0]), tolerance=0.0)
+        if not result.ok:
+            continue
+        p = np.asarray(result.path)
+        assert np.hypot(*np.diff(p, axis=0).T).max() <= 0.05 + 1e-9
+        assert len(result.cells) == len(result.path)
+        assert (grid[result.cells[:, 0], result.cells[:, 1]] < 253).all()
+        # Every point of the path lies in a free cell or on the corner of one.
+        q = (p - [costmap.origin_x, costmap.origin_y]) / costmap.resolution
+        for dx in (-1e-6, 1e-6):
+            for dy in (-1e-6, 1e-6):
+                rows, cols = np.floor(q[:, 1] + dy).astype(int), np.floor(q[:, 0] + dx).astype(int)
+                rows, cols = rows.clip(0, 59), cols.clip(0, 79)
+                # at least one of the four cells around each point is free
+                if dx < 0 and dy < 0:
+                    any_free = grid[rows, cols] < 253
+                else:
+                    any_free |= grid[rows, cols] < 253
+        assert any_free.all()
+        assert path_cost(costmap, result.search_cells, planner) == pytest.approx(result.cost)
+        # Straightening never makes the way dearer (up to the sampling of the integral).
+        assert _line_cost(costmap, result.path, planner) <= result.cost * 1.01
+        assert _length(result.path) <= 0.05 * float(np.where(
+            np.abs(np.diff(result.search_cells, axis=0)).sum(axis=1) == 2, math.sqrt(2),
+            1.0).sum()) + 1e-9

@@ -295,8 +295,9 @@ def _taut(costs: np.ndarray, cells: np.ndarray, neutral: float, factor: float,
 def _segment_cost(flat: np.ndarray, width: int, lut: np.ndarray, a: int, b: int) -> float:
     """Line integral of the cell cost from the centre of cell ``a`` to that of ``b`` (flat
     indices), in cell lengths; inf when it crosses a cell that is not entered. The cells are
-    walked in order (Amanatides & Woo); where the line passes exactly through a corner, both
-    cells beside it must be enterable too (a segment never squeezes between two obstacles)."""
+    walked in order (Amanatides & Woo); where the line passes exactly through a corner, one of
+    the two cells beside it must be enterable too: a segment may touch an obstacle's corner (as
+    a diagonal move of the search does), never squeeze between two obstacles."""
     ar, ac = a // width, a % width
     br, bc = b // width, b % width
     dr, dc = br - ar, bc - ac
@@ -326,7 +327,7 @@ def _segment_cost(flat: np.ndarray, width: int, lut: np.ndarray, a: int, b: int)
             c += step_c
             next_c += delta_c
         else:
-            if lut[flat[(r + step_r) * width + c]] == np.inf or \
+            if lut[flat[(r + step_r) * width + c]] == np.inf and \
                     lut[flat[r * width + c + step_c]] == np.inf:
                 return np.inf
             r += step_r
@@ -503,17 +504,40 @@ class GlobalPlanner:
         rows, cols = np.divmod(cells, width)
         search_cells = np.stack([rows, cols], axis=1)
         if self.smooth_path and cells.size > 2:
-            vertices = _taut(grid, cells, self.neutral_cost, self.cost_factor,
-                             self.allow_unknown)
-            points = _resample(search_cells[vertices].astype(np.float64) + 0.5)
+            points, point_cells = self._straighten(grid, search_cells)
         else:
             points = search_cells + 0.5
+            point_cells = search_cells
         res = costmap.resolution
         xs = costmap.origin_x + points[:, 1] * res
         ys = costmap.origin_y + points[:, 0] * res
         return PlanResult(path=list(zip(xs.tolist(), ys.tolist())), cost=float(cost),
-                          cells=np.floor(points).astype(np.int64), search_cells=search_cells,
+                          cells=point_cells, search_cells=search_cells,
                           goal_cell=(int(gr), int(gc)), expanded=int(expanded), search=search)
+
+    def _straighten(self, grid: np.ndarray,
+                    cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Points (cell units, at most one cell apart) along the string-pulled ``cells``, and
+        the cell under each. (Pulling the result's own cells a second time takes out a few
+        more kinks but compares segments with a cell-graph cost the first pass already
+        undercut, so it could make the way up to ~20 % dearer on noisy costs: one pass.)"""
+        width = grid.shape[1]
+        vertices = _taut(grid, cells[:, 0] * width + cells[:, 1], self.neutral_cost,
+                         self.cost_factor, self.allow_unknown)
+        points = _resample(cells[vertices].astype(np.float64) + 0.5)
+        point_cells = np.floor(points).astype(np.int64)
+        # A point exactly on a corner an obstacle touches may floor into that obstacle: its
+        # cell is then the one before it (every cell a segment crosses is enterable; cell
+        # centres are the search's own cells, which may be escape cells).
+        values = grid[point_cells[:, 0], point_cells[:, 1]]
+        blocked = values >= INSCRIBED_INFLATED_OBSTACLE
+        if self.allow_unknown:
+            blocked &= values != NO_INFORMATION
+        blocked &= ~(np.abs(points - np.floor(points) - 0.5) < 1e-9).all(axis=1)
+        blocked[0] = False
+        for i in np.nonzero(blocked)[0]:
+            point_cells[i] = point_cells[i - 1]
+        return points, point_cells
 
     def _corridor(self, grid: np.ndarray, start: tuple[int, int],
                   goal: tuple[int, int]) -> tuple[np.ndarray | None, int]:
