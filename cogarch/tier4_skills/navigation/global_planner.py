@@ -549,26 +549,29 @@ class GlobalPlanner:
         it always finds a way, but it misses passages narrower than about two coarse cells. On
         the cheap copy a coarse cell is passable when any fine cell is, at the cheapest cost:
         it keeps every passage but may lead through a thin wall. The fine search runs in the
-        union of both paths widened by ``corridor_margin`` coarse cells. On large grids this
-        trades the guaranteed optimum for speed (measured in benchmarks/bench_navigation.py).
+        dear path widened by ``corridor_margin`` coarse cells, joined by the cheap one when
+        that is more than 3 % cheaper (a narrower passage may pay off; otherwise the second
+        corridor only doubles the fine search). On large grids this trades the guaranteed
+        optimum for speed (measured in benchmarks/bench_navigation.py).
         """
         k = self.coarse_factor
         dear, cheap = _coarsen(grid, k, self.allow_unknown)
         hc, wc = dear.shape
         mask = np.zeros((hc, wc), dtype=bool)
         expanded = 0
-        found = False
+        dear_cost = math.inf
         for coarse in (dear, cheap):
             for r, c in (start, goal):  # the endpoints' blocks stay open (escape, tolerance)
                 coarse[r // k, c // k] = min(int(coarse[r // k, c // k]), MAX_NON_OBSTACLE)
-            path, _, more = self._search(coarse, (start[0] // k) * wc + start[1] // k,
-                                         (goal[0] // k) * wc + goal[1] // k,
-                                         self.neutral_cost * k, self.cost_factor * k)
+            path, cost, more = self._search(coarse, (start[0] // k) * wc + start[1] // k,
+                                            (goal[0] // k) * wc + goal[1] // k,
+                                            self.neutral_cost * k, self.cost_factor * k)
             expanded += more
-            if path.size:
+            if coarse is dear:
+                dear_cost = cost
+            if path.size and (coarse is dear or cost < 0.97 * dear_cost):
                 mask[path // wc, path % wc] = True
-                found = True
-        if not found:
+        if not mask.any():
             return None, expanded
         mask = ndimage.binary_dilation(mask, np.ones((3, 3), dtype=bool),
                                        iterations=self.corridor_margin)
