@@ -229,17 +229,14 @@ def test_straightened_paths_avoid_obstacles_and_cost_no_more_than_the_cell_path(
         assert np.hypot(*np.diff(p, axis=0).T).max() <= 0.05 + 1e-9
         assert len(result.cells) == len(result.path)
         assert (grid[result.cells[:, 0], result.cells[:, 1]] < 253).all()
-        # Every point of the path lies in a free cell or on the corner of one.
+        # Every point of the path lies in a free cell or on the edge or corner of one.
         q = (p - [costmap.origin_x, costmap.origin_y]) / costmap.resolution
+        any_free = np.zeros(len(q), dtype=bool)
         for dx in (-1e-6, 1e-6):
             for dy in (-1e-6, 1e-6):
-                rows, cols = np.floor(q[:, 1] + dy).astype(int), np.floor(q[:, 0] + dx).astype(int)
-                rows, cols = rows.clip(0, 59), cols.clip(0, 79)
-                # at least one of the four cells around each point is free
-                if dx < 0 and dy < 0:
-                    any_free = grid[rows, cols] < 253
-                else:
-                    any_free |= grid[rows, cols] < 253
+                rows = np.floor(q[:, 1] + dy).astype(int).clip(0, 59)
+                cols = np.floor(q[:, 0] + dx).astype(int).clip(0, 79)
+                any_free |= grid[rows, cols] < 253
         assert any_free.all()
         assert path_cost(costmap, result.search_cells, planner) == pytest.approx(result.cost)
         # Straightening never makes the way dearer (up to the sampling of the integral).

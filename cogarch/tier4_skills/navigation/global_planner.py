@@ -11,6 +11,12 @@ optimal: its cost equals an exact Dijkstra's, up to a 1e-6 tie-breaking weight) 
 numba-compiled loop with an array binary heap, because a
 Python heap over a 500 x 500 grid takes seconds and scipy's Dijkstra cannot stop at the goal
 (see benchmarks/bench_navigation.py for the figures).
+
+The robot does not follow the 8-connected cells (up to 8 % longer than a straight line, in
+a staircase): :func:`_taut` pulls them straight wherever a straight segment costs no more,
+which gives any-angle paths on open floor and keeps every detour the costs ask for. Grids
+over ``exact_search_max_cells`` are searched exactly only while that is quick, then
+coarse-to-fine (:meth:`GlobalPlanner._corridor`).
 """
 
 from __future__ import annotations
@@ -132,8 +138,8 @@ def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: flo
     # g, parent and mark are a workspace reused across searches: a cell's g is only valid
     # when mark == 2 * search (open) or 2 * search + 1 (closed), so nothing is reset.
     # Only cells whose block (row_block[row], col_block[col]) is set in ``corridor`` are
-    # entered (a (1, 1) mask and zero blocks: everywhere; lookups, since an integer division
-    # per neighbour would cost as much as the rest of the loop). After ``budget`` expansions
+    # entered (a (1, 1) mask and zero blocks: everywhere; table lookups rather than two
+    # divisions per neighbour). After ``budget`` expansions
     # the search gives up with cost -1 (the caller then switches to coarse-to-fine).
     height, width = costs.shape
     flat = costs.ravel()
@@ -223,7 +229,6 @@ def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: flo
     return path, g[goal], expanded
 
 
-
 @njit(cache=True)
 def _taut(costs: np.ndarray, cells: np.ndarray, neutral: float, factor: float,
           allow_unknown: bool) -> np.ndarray:
@@ -238,7 +243,7 @@ def _taut(costs: np.ndarray, cells: np.ndarray, neutral: float, factor: float,
     becomes one straight segment; near costs the path is only straightened where that is no
     dearer.
     """
-    height, width = costs.shape
+    width = costs.shape[1]
     flat = costs.ravel()
     lut = np.empty(256)
     for c in range(253):
@@ -348,11 +353,12 @@ def _coarsen(grid: np.ndarray, k: int, allow_unknown: bool) -> tuple[np.ndarray,
     cheap = np.full((hc, wc), 254, dtype=np.uint8)
     for r in range(h):
         rc = r // k
+        cc = 0
+        within = 0  # a counter, not a division per cell
         for c in range(w):
             v = grid[r, c]
             if v == 255 and allow_unknown:
                 v = 0
-            cc = c // k
             if v >= 253:
                 dear[rc, cc] = 254
             else:
@@ -360,6 +366,10 @@ def _coarsen(grid: np.ndarray, k: int, allow_unknown: bool) -> tuple[np.ndarray,
                     dear[rc, cc] = v
                 if v < cheap[rc, cc]:
                     cheap[rc, cc] = v
+            within += 1
+            if within == k:
+                within = 0
+                cc += 1
     return dear, cheap
 
 
@@ -476,9 +486,12 @@ class GlobalPlanner:
         search = "exact"
         if grid.size > self.exact_search_max_cells:
             # Exact while it is quick: a path across open floor expands about its octile
-            # length in cells. Past a few times that (a detour, a maze), coarse-to-fine.
+            # length in cells, and coarse-to-fine costs about as much as expanding 1/64 of
+            # the grid (two coarse searches, a coarsening pass, the fine corridor). Past the
+            # larger of the two (a detour, a maze), coarse-to-fine.
             dr, dc = abs(sr - gr), abs(sc - gc)
-            budget = int(4 * (max(dr, dc) + (_SQRT2 - 1.0) * min(dr, dc))) + 1000
+            budget = max(int(4 * (max(dr, dc) + (_SQRT2 - 1.0) * min(dr, dc))) + 1000,
+                         grid.size // 64)
             cells, cost, expanded = self._search(grid, start_index, goal_index,
                                                  self.neutral_cost, self.cost_factor,
                                                  budget=budget)

@@ -53,7 +53,7 @@ planner_server:
   tolerance: 0.5                    # m: a goal on an obstacle moves to a free cell this near
   allow_unknown: false
   # On grids larger than this the exact A* gets a budget of expansions (4x the octile
-  # distance); past it the search goes coarse-to-fine: A* on cells coarse_factor times
+  # distance, at least 1/64 of the grid); past it the search goes coarse-to-fine: A* on cells coarse_factor times
   # bigger, then full resolution within corridor_margin coarse cells of that path (figures
   # in benchmarks/bench_navigation.py; smaller grids are always exact).
   exact_search_max_cells: 600000
