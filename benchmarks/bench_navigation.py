@@ -38,7 +38,7 @@ from cogarch.tier4_skills.navigation.costmap import (
     Costmap2D,
     LayeredCostmap,
 )
-from cogarch.tier4_skills.navigation.global_planner import GlobalPlanner, _heap_pop, _heap_push
+from cogarch.tier4_skills.navigation.global_planner import GlobalPlanner
 from cogarch.tier4_skills.navigation.inflation_layer import InflationLayer
 from cogarch.tier4_skills.navigation.local_planner import DWAPlanner
 from cogarch.tier4_skills.navigation.occupancy_map import OccupancyMap, load_map
@@ -218,6 +218,48 @@ def _plan_rows(name: str, costmap: Costmap2D, target_ms: float, pairs: int, repe
                      "reference": f"networkx A* search {nx_s * 1000:.0f} ms CPU (graph "
                                   f"build excluded), cost {nx_cost:.1f}"})
     return rows
+
+
+# A binary heap with lazy duplicates, for the lazy Theta* reference.
+@njit(cache=True)
+def _heap_push(keys: np.ndarray, items: np.ndarray, size: int, key: float, item: int) -> int:
+    i = size
+    keys[i] = key
+    items[i] = item
+    while i > 0:
+        parent = (i - 1) >> 1
+        if keys[parent] <= key:
+            break
+        keys[i] = keys[parent]
+        items[i] = items[parent]
+        i = parent
+    keys[i] = key
+    items[i] = item
+    return size + 1
+
+
+@njit(cache=True)
+def _heap_pop(keys: np.ndarray, items: np.ndarray, size: int) -> tuple[int, int]:
+    top = items[0]
+    size -= 1
+    key = keys[size]
+    item = items[size]
+    i = 0
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        if child + 1 < size and keys[child + 1] < keys[child]:
+            child += 1
+        if keys[child] >= key:
+            break
+        keys[i] = keys[child]
+        items[i] = items[child]
+        i = child
+    if size > 0:
+        keys[i] = key
+        items[i] = item
+    return top, size
 
 
 @njit(cache=True)

@@ -107,8 +107,9 @@ class TruePeople(Component):
             self.graph.set_transform("map", p.id, Transform.from_2d(p.x, p.y, p.yaw), self.now)
 
 
-def crossing_run(max_wait: float) -> tuple[NavigationSkill, list[tuple[float, float, float]]]:
-    runtime, world = make_sim_runtime(World.from_scenario(parse_scenario(ROOM)))
+def crossing_run(max_wait: float, room: str = ROOM
+                 ) -> tuple[NavigationSkill, list[tuple[float, float, float]]]:
+    runtime, world = make_sim_runtime(World.from_scenario(parse_scenario(room)))
     nav = NavigationSkill(occupancy_map=world.occupancy_map,
                           config={"social_mode": "mood",
                                   "behavior_server": {"walker_yield": {"max_wait": max_wait}}})
@@ -133,8 +134,33 @@ def test_the_robot_stands_for_a_negative_walker_crossing_its_path_then_goes_on()
     stood = [v for _, v, yielding in trace if yielding]
     assert stood and sorted(stood)[len(stood) // 2] < 0.01  # standing (after braking)
     assert sum(y for _, _, y in trace) * 0.1 <= 15.0 + 0.2  # the cap holds
-    # It keeps much further from the walker than the same robot that never yields (measured
-    # 1.48 against 1.11 m; the walker turns back at the end of its beat, which no constant-
-    # velocity prediction foresees, so not the whole 1.6 m).
-    _, never = crossing_run(0.0)
+    assert min(d for d, _, _ in trace) >= 1.6 - 0.15  # at most grazing the 1.6 m zone
+
+
+def test_standing_for_a_walker_keeps_further_from_them_than_going_on() -> None:
+    # The walker starts 2.2 m nearer, so that a robot going on meets them as they cross (from
+    # 6.2 m the straightened path gets a robot that never yields across before the walker
+    # turns back: 1.57 m, as far as one that yields).
+    room = ROOM.replace("position: [5.0, 6.2, -1.5708]", "position: [5.0, 4.0, -1.5708]")
+    nav, trace = crossing_run(15.0, room)
+    _, never = crossing_run(0.0, room)
+    assert nav.status is NavigationStatus.SUCCEEDED, nav.failure_reason
+    assert min(d for d, _, _ in never) < 1.6  # going on enters the walker's zone
+    # Measured 1.64 against 0.98 m (1.66 against 1.43 m on the 8-connected cell path).
     assert min(d for d, _, _ in trace) >= min(d for d, _, _ in never) + 0.25
+
+
+def test_a_robot_at_the_edge_of_a_walkers_lane_stands_rather_than_going_into_it() -> None:
+    # 1.65 m beside the line a 1.6 m walker walks on: within the zone plus the tracker margin
+    # (0.1 m) but outside the zone itself. Standing lets them pass by the zone's edge, going
+    # on takes the robot into the lane; counting it as in the lane made a robot that followed
+    # a straightened path 9 cm nearer the line go on, and meet the walker (0.74 m, 18 s in
+    # their zone in the crossing room, against 1.48 m on the cell path).
+    decider = WalkerYield()
+    walker = Walker("w", 5.0, 0.9, 0.0, 0.5, 1.6)  # walking up the line x = 5
+    pose = (3.35, 3.0, 0.0)
+    path = np.stack([np.linspace(3.35, 9.0, 60), np.full(60, 3.0)], axis=1)
+    assert not decider.in_lane(pose[0], pose[1], walker)
+    assert decider.in_lane(3.45, 3.0, walker)
+    conflict = decider.decide(pose, path, 0.3, [walker], 0.1)
+    assert conflict is not None and conflict.person == "w"

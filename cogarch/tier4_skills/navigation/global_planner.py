@@ -8,7 +8,8 @@ Cells >= INSCRIBED (253) are not entered; unknown cells only with ``allow_unknow
 
 A* with the octile distance times ``neutral_cost`` as heuristic (consistent, so the path is
 optimal: its cost equals an exact Dijkstra's, up to a 1e-6 tie-breaking weight) runs in a
-numba-compiled loop with an array binary heap, because a
+numba-compiled loop with an array binary heap holding each open cell once (decrease-key),
+with every array kept across searches (no per-search allocation of grid-sized arrays), because a
 Python heap over a 500 x 500 grid takes seconds and scipy's Dijkstra cannot stop at the goal
 (see benchmarks/bench_navigation.py for the figures).
 
@@ -38,6 +39,7 @@ from cogarch.tier4_skills.navigation.costmap import (
 )
 
 _SQRT2 = math.sqrt(2.0)
+_CHEAP_JOIN = 0.97
 _EVERYWHERE = np.ones((1, 1), dtype=np.bool_)  # the corridor of an unrestricted search
 
 
@@ -90,26 +92,33 @@ class PlanResult:
 
 
 @njit(cache=True)
-def _heap_push(keys: np.ndarray, items: np.ndarray, size: int, key: float, item: int) -> int:
-    i = size
-    keys[i] = key
-    items[i] = item
+def _sift_up(keys: np.ndarray, items: np.ndarray, state: np.ndarray, base: int,
+             i: int) -> None:
+    """Move heap entry ``i`` up to its place; each moved cell's state (``base`` + its heap
+    position) follows it."""
+    key = keys[i]
+    item = items[i]
     while i > 0:
-        parent = (i - 1) >> 1
-        if keys[parent] <= key:
+        up = (i - 1) >> 1
+        if keys[up] <= key:
             break
-        keys[i] = keys[parent]
-        items[i] = items[parent]
-        i = parent
+        keys[i] = keys[up]
+        items[i] = items[up]
+        state[items[i]] = base + i
+        i = up
     keys[i] = key
     items[i] = item
-    return size + 1
+    state[item] = base + i
 
 
 @njit(cache=True)
-def _heap_pop(keys: np.ndarray, items: np.ndarray, size: int) -> tuple[int, int]:
+def _pop_min(keys: np.ndarray, items: np.ndarray, state: np.ndarray, base: int,
+             size: int) -> int:
+    """Remove the heap's top (returned); the last entry sifts down from the root."""
     top = items[0]
     size -= 1
+    if size == 0:
+        return top
     key = keys[size]
     item = items[size]
     i = 0
@@ -123,28 +132,35 @@ def _heap_pop(keys: np.ndarray, items: np.ndarray, size: int) -> tuple[int, int]
             break
         keys[i] = keys[child]
         items[i] = items[child]
+        state[items[i]] = base + i
         i = child
-    if size > 0:
-        keys[i] = key
-        items[i] = item
-    return top, size
+    keys[i] = key
+    items[i] = item
+    state[item] = base + i
+    return top
 
 
 @njit(cache=True)
 def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: float,
            allow_unknown: bool, escape_penalty: float, g: np.ndarray, parent: np.ndarray,
-           mark: np.ndarray, search: int, corridor: np.ndarray, row_block: np.ndarray,
-           col_block: np.ndarray, budget: int) -> tuple[np.ndarray, float, int]:
-    # g, parent and mark are a workspace reused across searches: a cell's g is only valid
-    # when mark == 2 * search (open) or 2 * search + 1 (closed), so nothing is reset.
+           state: np.ndarray, keys: np.ndarray, items: np.ndarray, search: int,
+           corridor: np.ndarray, row_block: np.ndarray, col_block: np.ndarray,
+           budget: int) -> tuple[np.ndarray, float, int, int]:
+    # g, parent and state are a workspace reused across searches, never reset: a cell is
+    # open in this search when state[v] >> 32 == 2 * search (the low bits are its place in
+    # the heap), closed when it is 2 * search + 1, and unseen otherwise. The heap holds each
+    # open cell once (decrease-key, not lazy duplicates), so it stays as small as the
+    # frontier and in cache: a heap of every push grew to ~1 M entries (16 MB) on a 1.7 M
+    # cell map and missed the cache at every level (~1 us per expansion, half of it the heap).
     # Only cells whose block (row_block[row], col_block[col]) is set in ``corridor`` are
-    # entered (a (1, 1) mask and zero blocks: everywhere; table lookups rather than two
-    # divisions per neighbour). After ``budget`` expansions
-    # the search gives up with cost -1 (the caller then switches to coarse-to-fine).
+    # entered (a (1, 1) mask and zero blocks: everywhere). Past ``budget`` expansions the
+    # search gives up with cost -1. Returns (path, cost, expanded, heap size needed); cost -2
+    # when the frontier outgrew the heap (the caller grows it and searches again).
     height, width = costs.shape
     flat = costs.ravel()
-    open_mark = 2 * search
-    closed_mark = open_mark + 1
+    base = (2 * search) << 32
+    closed = (2 * search + 1) << 32
+    capacity = keys.size
     # Cell cost by costmap value; inf is never entered.
     lut = np.empty(256)
     for c in range(253):
@@ -158,6 +174,7 @@ def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: flo
     start_cost = lut[flat[start]]
     if start_cost == np.inf:  # the start cell itself is always left
         start_cost = neutral + factor * 253.0 + escape_penalty
+    half = 0.5 * lut  # an edge u -> v costs step * (half[u] + half[v])
     goal_row, goal_col = goal // width, goal % width
     drows = np.array([-1, -1, -1, 0, 0, 1, 1, 1])
     dcols = np.array([-1, 0, 1, -1, 1, -1, 0, 1])
@@ -166,56 +183,66 @@ def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: flo
     # Breaking ties of f towards the goal (a heuristic weight of 1 + 1e-6) spares most of the
     # expansions across open floor; the path cost stays within 1e-6 of the optimum.
     weight = neutral * (1.0 + 1e-6)
-    capacity = 1024
-    keys = np.empty(capacity)
-    items = np.empty(capacity, dtype=np.int64)
-    size = _heap_push(keys, items, 0, 0.0, start)
+    diagonal = weight * (1.4142135623730951 - 1.0)
     g[start] = 0.0
     parent[start] = -1
-    mark[start] = open_mark
+    keys[0] = 0.0
+    items[0] = start
+    state[start] = base
+    size = 1
+    largest = 1
     expanded = 0
+    found = False
     while size > 0:
-        u, size = _heap_pop(keys, items, size)
-        if mark[u] == closed_mark:
-            continue
-        mark[u] = closed_mark
+        u = _pop_min(keys, items, state, base, size)
+        size -= 1
+        state[u] = closed
         expanded += 1
         if u == goal:
+            found = True
             break
         if expanded >= budget:
-            return np.zeros(0, dtype=np.int64), -1.0, expanded
+            return np.zeros(0, dtype=np.int64), -1.0, expanded, largest
         ur = u // width
         uc = u - ur * width
-        cost_u = lut[flat[u]] if u != start else start_cost
+        gu = g[u]
+        half_u = half[flat[u]] if u != start else 0.5 * start_cost
+        interior = 0 < ur < height - 1 and 0 < uc < width - 1
         for k in range(8):
             vr = ur + drows[k]
             vc = uc + dcols[k]
-            if vr < 0 or vr >= height or vc < 0 or vc >= width:
+            if not interior and (vr < 0 or vr >= height or vc < 0 or vc >= width):
                 continue
             v = vr * width + vc
-            if mark[v] == closed_mark or not corridor[row_block[vr], col_block[vc]]:
+            s = state[v]
+            if s == closed:
                 continue
-            cost_v = lut[flat[v]]
-            if cost_v == np.inf:
+            half_v = half[flat[v]]
+            if half_v == np.inf or not corridor[row_block[vr], col_block[vc]]:
                 continue
-            tentative = g[u] + steps[k] * 0.5 * (cost_u + cost_v)
-            if mark[v] != open_mark or tentative < g[v]:
-                mark[v] = open_mark
-                g[v] = tentative
-                parent[v] = u
+            tentative = gu + steps[k] * (half_u + half_v)
+            if s < base or s >= closed:  # unseen in this search: open it
+                if size == capacity:
+                    return np.zeros(0, dtype=np.int64), -2.0, expanded, size + 1
                 dr = abs(vr - goal_row)
                 dc = abs(vc - goal_col)
-                h = weight * (max(dr, dc) + (1.4142135623730951 - 1.0) * min(dr, dc))
-                if size == capacity:
-                    capacity *= 2
-                    grown_keys = np.empty(capacity)
-                    grown_items = np.empty(capacity, dtype=np.int64)
-                    grown_keys[:size] = keys[:size]
-                    grown_items[:size] = items[:size]
-                    keys, items = grown_keys, grown_items
-                size = _heap_push(keys, items, size, tentative + h, v)
-    if mark[goal] != closed_mark:
-        return np.zeros(0, dtype=np.int64), np.inf, expanded
+                h = weight * dr + diagonal * dc if dr > dc else weight * dc + diagonal * dr
+                g[v] = tentative
+                parent[v] = u
+                keys[size] = tentative + h
+                items[size] = v
+                _sift_up(keys, items, state, base, size)
+                size += 1
+                if size > largest:
+                    largest = size
+            elif tentative < g[v]:  # open: a cheaper way in lowers its key by as much
+                i = s - base
+                keys[i] += tentative - g[v]
+                g[v] = tentative
+                parent[v] = u
+                _sift_up(keys, items, state, base, i)
+    if not found:
+        return np.zeros(0, dtype=np.int64), np.inf, expanded, largest
     length = 1
     node = goal
     while node != start:
@@ -226,7 +253,7 @@ def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: flo
     for i in range(length - 1, -1, -1):
         path[i] = node
         node = parent[node]
-    return path, g[goal], expanded
+    return path, g[goal], expanded, largest
 
 
 @njit(cache=True)
@@ -397,7 +424,7 @@ class GlobalPlanner:
 
     def __init__(self, *, neutral_cost: float = 50.0, cost_factor: float = 3.0,
                  allow_unknown: bool = False, tolerance: float = 0.5,
-                 escape_penalty: float = 1000.0, exact_search_max_cells: int = 600_000,
+                 escape_penalty: float = 1000.0, exact_search_max_cells: int = 4_000_000,
                  coarse_factor: int = 4, corridor_margin: int = 1,
                  smooth_path: bool = True) -> None:
         if not neutral_cost > 0:
@@ -419,6 +446,9 @@ class GlobalPlanner:
         self.corridor_margin = int(corridor_margin)
         self.smooth_path = bool(smooth_path)
         self._workspaces: dict[int, list] = {}
+        # The A* heap, kept across searches (it holds the frontier: a few thousand cells).
+        self._heap_keys = np.empty(1 << 14)
+        self._heap_items = np.empty(1 << 14, dtype=np.int64)
         self._blocks: dict[tuple[int, int, int], tuple[np.ndarray, np.ndarray]] = {}
 
     def _search(self, costs: np.ndarray, start: int, goal: int, neutral: float,
@@ -428,10 +458,9 @@ class GlobalPlanner:
         within ``corridor`` (blocks of ``block`` cells) when given; cost -1 past ``budget``."""
         n = costs.size
         space = self._workspaces.get(n)
-        if space is None or space[3] >= 2**30:
-            space = [np.empty(n), np.empty(n, dtype=np.int64), np.zeros(n, dtype=np.int32), 0]
+        if space is None or space[0] >= 2**29:
+            space = [0, np.empty(n), np.empty(n, dtype=np.int32), np.zeros(n, dtype=np.int64)]
             self._workspaces[n] = space
-        space[3] += 1
         h, w = costs.shape
         if corridor is None:
             corridor, block = _EVERYWHERE, max(h, w)
@@ -440,9 +469,17 @@ class GlobalPlanner:
         if blocks is None:
             blocks = (np.arange(h) // block, np.arange(w) // block)
             self._blocks[key] = blocks
-        return _astar(costs, start, goal, neutral, factor, self.allow_unknown,
-                      self.escape_penalty, space[0], space[1], space[2], space[3], corridor,
-                      blocks[0], blocks[1], budget)
+        while True:
+            space[0] += 1
+            path, cost, expanded, largest = _astar(
+                costs, start, goal, neutral, factor, self.allow_unknown, self.escape_penalty,
+                space[1], space[2], space[3], self._heap_keys, self._heap_items,
+                space[0], corridor, blocks[0], blocks[1], budget)
+            if cost != -2.0:
+                return path, cost, expanded
+            # The frontier outgrew the heap (kept across searches): grow it, search again.
+            self._heap_keys = np.empty(2 * largest)
+            self._heap_items = np.empty(2 * largest, dtype=np.int64)
 
     def cell_cost(self, cost: int) -> float:
         """The navfn-style cost of crossing one cell of costmap value ``cost``."""
@@ -582,7 +619,7 @@ class GlobalPlanner:
             expanded += more
             if coarse is dear:
                 dear_cost = cost
-            if path.size and (coarse is dear or cost < 0.97 * dear_cost):
+            if path.size and (coarse is dear or cost < _CHEAP_JOIN * dear_cost):
                 mask[path // wc, path % wc] = True
         if not mask.any():
             return None, expanded

@@ -52,11 +52,13 @@ planner_server:
   cost_factor: 3.0
   tolerance: 0.5                    # m: a goal on an obstacle moves to a free cell this near
   allow_unknown: false
-  # On grids larger than this the exact A* gets a budget of expansions (4x the octile
-  # distance, at least 1/64 of the grid); past it the search goes coarse-to-fine: A* on cells coarse_factor times
-  # bigger, then full resolution within corridor_margin coarse cells of that path (figures
-  # in benchmarks/bench_navigation.py; smaller grids are always exact).
-  exact_search_max_cells: 600000
+  # Grids up to this size are searched exactly (on Nav2's 1006 x 1674 warehouse the exact
+  # A* gives the optimum where coarse-to-fine was up to 11 % dearer: figures in
+  # benchmarks/bench_navigation.py). On larger ones the exact A* gets a budget of expansions
+  # (4x the octile distance, at least 1/64 of the grid); past it the search goes
+  # coarse-to-fine: A* on cells coarse_factor times bigger, then full resolution within
+  # corridor_margin coarse cells of that path.
+  exact_search_max_cells: 4000000
   coarse_factor: 4
   corridor_margin: 1
   # Straighten the 8-connected cell path wherever a straight segment costs no more (any

@@ -152,15 +152,21 @@ class WalkerYield:
                         axis=1)
 
     def in_lane(self, x: float, y: float, walker: Walker) -> bool:
-        """Whether (x, y) is in the walker's lane: within their zone (+ ``margin``) of the
-        line they walk on, ahead of them (any distance ahead)."""
+        """Whether (x, y) is in the walker's lane: within their zone's radius of the line they
+        walk on, ahead of them (any distance ahead).
+
+        Without ``margin``: the margin widens the zone where going on might enter it (a
+        conflict is counted sooner), but widening the lane would count a robot at its edge,
+        whom a walker passes by the zone's edge if it stands, as in the lane, and send it on
+        into the lane (a robot on a straightened path 9 cm nearer the line went on and met
+        the walker: tests/test_yielding.py)."""
         speed = math.hypot(walker.vx, walker.vy)
         if speed == 0:
-            return math.hypot(x - walker.x, y - walker.y) < walker.radius + self.margin
+            return math.hypot(x - walker.x, y - walker.y) < walker.radius
         ux, uy = walker.vx / speed, walker.vy / speed
         ahead = max(0.0, (x - walker.x) * ux + (y - walker.y) * uy)
         return math.hypot(x - walker.x - ahead * ux, y - walker.y - ahead * uy) \
-            < walker.radius + self.margin
+            < walker.radius
 
     def intrusion(self, track: np.ndarray, walker: Walker) -> tuple[float, float]:
         """(how deep (m) ``track`` gets into the zone the walker sweeps over the horizon, the
