@@ -13,7 +13,8 @@ Large floors (issue 21: Nav2's NavFn plans Nav2's 1006 x 1674 warehouse in 9-23 
 a generated 1000 x 1700 office floor, and Nav2's warehouse map where ../shared/data (or
 COGARCH_SHARED_DATA) holds maps/warehouse.yaml, each as NavFn was measured (static layer only,
 unknown blocked). Per start/goal pair the planner and the project's exact A* (the same planner
-with no cell limit) are timed in the same run, with cells expanded and path length; the length
+with no cell limit) are timed in the same run, with cells expanded, path length and cost; the
+length
 is compared with a lazy Theta* path (Nash, Koenig & Tovey 2010: any-angle A* on the same cells
 and the same line-of-sight rule), the stand-in here for the shortest any-angle path.
 """
@@ -420,7 +421,8 @@ def _zigzags(path: np.ndarray) -> int:
 
 
 def _large_floor_rows(name: str, costmap: Costmap2D, pairs: int, repeats: int) -> list[dict]:
-    """Per pair: the planner and the exact A* (time, cells expanded, length), lazy Theta*."""
+    """Per pair: the planner (on 1-2 M cells a budgeted exact A*, then coarse-to-fine) and
+    the exact A* (time, cells expanded, length, cost), lazy Theta*."""
     planner = GlobalPlanner()
     exact = GlobalPlanner(exact_search_max_cells=costmap.grid.size)
     grid = np.ascontiguousarray(costmap.grid)
@@ -453,11 +455,11 @@ def _large_floor_rows(name: str, costmap: Costmap2D, pairs: int, repeats: int) -
         zigzags += _zigzags(points)
         vertices = len(_vertices(points))
         notes.append(f"{start}->{goal}: {ms:.0f} ms, {result.expanded} cells "
-                     f"({result.search}), {length:.2f} m ({vertices} vertices), cost "
-                     f"{(result.cost / exact_result.cost - 1) * 100:+.2f} % | exact "
-                     f"{exact_ms:.0f} ms, {exact_result.expanded} cells, 8-connected "
-                     f"{_cell_length(exact_result.search_cells) * res:.2f} m | lazy Theta* "
-                     f"{theta:.2f} m, {theta_expanded} cells")
+                     f"({result.search}), {length:.2f} m ({over:+.2f} %, {vertices} vertices), "
+                     f"cost {(result.cost / exact_result.cost - 1) * 100:+.2f} % | exact "
+                     f"{exact_ms:.0f} ms, {exact_result.expanded} cells, {exact_length:.2f} m "
+                     f"(8-connected {_cell_length(exact_result.search_cells) * res:.2f} m) | "
+                     f"lazy Theta* {theta:.2f} m, {theta_expanded} cells")
     per_pair = "; ".join(notes)
     return [
         {"benchmark": f"global plan across {name}, slowest of {pairs} far pairs",

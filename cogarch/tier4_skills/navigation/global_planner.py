@@ -161,6 +161,7 @@ def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: flo
     base = (2 * search) << 32
     closed = (2 * search + 1) << 32
     capacity = keys.size
+    restricted = corridor.size > 1
     # Cell cost by costmap value; inf is never entered.
     lut = np.empty(256)
     for c in range(253):
@@ -218,7 +219,7 @@ def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: flo
             if s == closed:
                 continue
             half_v = half[flat[v]]
-            if half_v == np.inf or not corridor[row_block[vr], col_block[vc]]:
+            if half_v == np.inf or (restricted and not corridor[row_block[vr], col_block[vc]]):
                 continue
             tentative = gu + steps[k] * (half_u + half_v)
             if s < base or s >= closed:  # unseen in this search: open it
@@ -424,7 +425,7 @@ class GlobalPlanner:
 
     def __init__(self, *, neutral_cost: float = 50.0, cost_factor: float = 3.0,
                  allow_unknown: bool = False, tolerance: float = 0.5,
-                 escape_penalty: float = 1000.0, exact_search_max_cells: int = 4_000_000,
+                 escape_penalty: float = 1000.0, exact_search_max_cells: int = 600_000,
                  coarse_factor: int = 4, corridor_margin: int = 1,
                  smooth_path: bool = True) -> None:
         if not neutral_cost > 0:

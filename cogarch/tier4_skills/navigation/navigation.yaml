@@ -52,13 +52,14 @@ planner_server:
   cost_factor: 3.0
   tolerance: 0.5                    # m: a goal on an obstacle moves to a free cell this near
   allow_unknown: false
-  # Grids up to this size are searched exactly (on Nav2's 1006 x 1674 warehouse the exact
-  # A* gives the optimum where coarse-to-fine was up to 11 % dearer: figures in
-  # benchmarks/bench_navigation.py). On larger ones the exact A* gets a budget of expansions
-  # (4x the octile distance, at least 1/64 of the grid); past it the search goes
+  # Grids up to this size are searched exactly. On larger ones the exact A* gets a budget of
+  # expansions (4x the octile distance, at least 1/64 of the grid); past it the search goes
   # coarse-to-fine: A* on cells coarse_factor times bigger, then full resolution within
-  # corridor_margin coarse cells of that path.
-  exact_search_max_cells: 4000000
+  # corridor_margin coarse cells of that path. On a 1000 x 1700 office floor with inflation the
+  # exact A* expands half the grid (~540 ms against ~100 ms); on Nav2's warehouse (static layer
+  # only) coarse-to-fine is 2-3x faster than exact but up to 11 % dearer on one pair of four:
+  # raise this limit where the optimum matters more than the time (benchmarks/bench_navigation.py).
+  exact_search_max_cells: 600000
   coarse_factor: 4
   corridor_margin: 1
   # Straighten the 8-connected cell path wherever a straight segment costs no more (any
