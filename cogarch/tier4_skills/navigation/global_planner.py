@@ -8,9 +8,16 @@ Cells >= INSCRIBED (253) are not entered; unknown cells only with ``allow_unknow
 
 A* with the octile distance times ``neutral_cost`` as heuristic (consistent, so the path is
 optimal: its cost equals an exact Dijkstra's, up to a 1e-6 tie-breaking weight) runs in a
-numba-compiled loop with an array binary heap, because a
+numba-compiled loop with an array binary heap holding each open cell once (decrease-key),
+with every array kept across searches (no per-search allocation of grid-sized arrays), because a
 Python heap over a 500 x 500 grid takes seconds and scipy's Dijkstra cannot stop at the goal
 (see benchmarks/bench_navigation.py for the figures).
+
+The robot does not follow the 8-connected cells (up to 8 % longer than a straight line, in
+a staircase): :func:`_taut` pulls them straight wherever a straight segment costs no more,
+which gives any-angle paths on open floor and keeps every detour the costs ask for. Grids
+over ``exact_search_max_cells`` are searched exactly only while that is quick, then
+coarse-to-fine (:meth:`GlobalPlanner._corridor`).
 """
 
 from __future__ import annotations
@@ -32,6 +39,21 @@ from cogarch.tier4_skills.navigation.costmap import (
 )
 
 _SQRT2 = math.sqrt(2.0)
+_CHEAP_JOIN = 0.97
+_EVERYWHERE = np.ones((1, 1), dtype=np.bool_)  # the corridor of an unrestricted search
+
+
+def _resample(vertices: np.ndarray) -> np.ndarray:
+    """Points along the polyline through ``vertices`` (cell units), at most one cell apart,
+    so that the controller (which measures its distance to the path's points) and the
+    costs along the path see it as densely as a cell path."""
+    seg = np.diff(vertices, axis=0)
+    counts = np.maximum(1, np.ceil(np.hypot(seg[:, 0], seg[:, 1]) - 1e-9)).astype(np.int64)
+    which = np.repeat(np.arange(len(seg)), counts)
+    first = np.cumsum(counts) - counts
+    t = (np.arange(counts.sum()) - first[which]) / counts[which]
+    points = vertices[which] + seg[which] * t[:, None]
+    return np.vstack([points, vertices[-1:]])
 
 
 @dataclass
@@ -39,22 +61,29 @@ class PlanResult:
     """The outcome of one planning request.
 
     Attributes:
-        path: (x, y) cell centres in the map frame from start to goal; empty on failure.
-        cost: the path's cost in the planner's units (inf on failure).
-        cells: (row, col) of each path cell.
+        path: (x, y) points in the map frame from start to goal, at most one cell apart (the
+            straightened path, or the cell centres when smoothing is off); empty on failure.
+        cost: the cost of the search's cell path (``search_cells``) in the planner's units,
+            as an exact Dijkstra on the cell graph would give it (inf on failure).
+        cells: (row, col) of the cell under each point of ``path``.
+        search_cells: (row, col) of the 8-connected cell path the search found.
         goal_cell: the cell actually planned to (it differs when the goal was moved off an
             obstacle).
         reason: why planning failed, or "" on success.
-        expanded: cells the search expanded.
+        expanded: cells the search expanded (coarse and fine ones together).
+        search: "exact" (A* over the whole grid: the optimum) or "coarse-to-fine".
         recoverable: false when no recovery can help (a start or goal off the costmap).
     """
 
     path: list[tuple[float, float]] = field(default_factory=list)
     cost: float = math.inf
     cells: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
+    search_cells: np.ndarray = field(
+        default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
     goal_cell: tuple[int, int] | None = None
     reason: str = ""
     expanded: int = 0
+    search: str = "exact"
     recoverable: bool = True
 
     @property
@@ -63,26 +92,33 @@ class PlanResult:
 
 
 @njit(cache=True)
-def _heap_push(keys: np.ndarray, items: np.ndarray, size: int, key: float, item: int) -> int:
-    i = size
-    keys[i] = key
-    items[i] = item
+def _sift_up(keys: np.ndarray, items: np.ndarray, state: np.ndarray, base: int,
+             i: int) -> None:
+    """Move heap entry ``i`` up to its place; each moved cell's state (``base`` + its heap
+    position) follows it."""
+    key = keys[i]
+    item = items[i]
     while i > 0:
-        parent = (i - 1) >> 1
-        if keys[parent] <= key:
+        up = (i - 1) >> 1
+        if keys[up] <= key:
             break
-        keys[i] = keys[parent]
-        items[i] = items[parent]
-        i = parent
+        keys[i] = keys[up]
+        items[i] = items[up]
+        state[items[i]] = base + i
+        i = up
     keys[i] = key
     items[i] = item
-    return size + 1
+    state[item] = base + i
 
 
 @njit(cache=True)
-def _heap_pop(keys: np.ndarray, items: np.ndarray, size: int) -> tuple[int, int]:
+def _pop_min(keys: np.ndarray, items: np.ndarray, state: np.ndarray, base: int,
+             size: int) -> int:
+    """Remove the heap's top (returned); the last entry sifts down from the root."""
     top = items[0]
     size -= 1
+    if size == 0:
+        return top
     key = keys[size]
     item = items[size]
     i = 0
@@ -96,23 +132,36 @@ def _heap_pop(keys: np.ndarray, items: np.ndarray, size: int) -> tuple[int, int]
             break
         keys[i] = keys[child]
         items[i] = items[child]
+        state[items[i]] = base + i
         i = child
-    if size > 0:
-        keys[i] = key
-        items[i] = item
-    return top, size
+    keys[i] = key
+    items[i] = item
+    state[item] = base + i
+    return top
 
 
 @njit(cache=True)
 def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: float,
            allow_unknown: bool, escape_penalty: float, g: np.ndarray, parent: np.ndarray,
-           mark: np.ndarray, search: int) -> tuple[np.ndarray, float, int]:
-    # g, parent and mark are a workspace reused across searches: a cell's g is only valid
-    # when mark == 2 * search (open) or 2 * search + 1 (closed), so nothing is reset.
+           state: np.ndarray, keys: np.ndarray, items: np.ndarray, search: int,
+           corridor: np.ndarray, row_block: np.ndarray, col_block: np.ndarray,
+           budget: int) -> tuple[np.ndarray, float, int, int]:
+    # g, parent and state are a workspace reused across searches, never reset: a cell is
+    # open in this search when state[v] >> 32 == 2 * search (the low bits are its place in
+    # the heap), closed when it is 2 * search + 1, and unseen otherwise. The heap holds each
+    # open cell once (decrease-key, not lazy duplicates), so it stays as small as the
+    # frontier and in cache: a heap of every push grew to ~1 M entries (16 MB) on a 1.7 M
+    # cell map and missed the cache at every level (~1 us per expansion, half of it the heap).
+    # Only cells whose block (row_block[row], col_block[col]) is set in ``corridor`` are
+    # entered (a (1, 1) mask and zero blocks: everywhere). Past ``budget`` expansions the
+    # search gives up with cost -1. Returns (path, cost, expanded, heap size needed); cost -2
+    # when the frontier outgrew the heap (the caller grows it and searches again).
     height, width = costs.shape
     flat = costs.ravel()
-    open_mark = 2 * search
-    closed_mark = open_mark + 1
+    base = (2 * search) << 32
+    closed = (2 * search + 1) << 32
+    capacity = keys.size
+    restricted = corridor.size > 1
     # Cell cost by costmap value; inf is never entered.
     lut = np.empty(256)
     for c in range(253):
@@ -126,6 +175,7 @@ def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: flo
     start_cost = lut[flat[start]]
     if start_cost == np.inf:  # the start cell itself is always left
         start_cost = neutral + factor * 253.0 + escape_penalty
+    half = 0.5 * lut  # an edge u -> v costs step * (half[u] + half[v])
     goal_row, goal_col = goal // width, goal % width
     drows = np.array([-1, -1, -1, 0, 0, 1, 1, 1])
     dcols = np.array([-1, 0, 1, -1, 1, -1, 0, 1])
@@ -134,53 +184,66 @@ def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: flo
     # Breaking ties of f towards the goal (a heuristic weight of 1 + 1e-6) spares most of the
     # expansions across open floor; the path cost stays within 1e-6 of the optimum.
     weight = neutral * (1.0 + 1e-6)
-    capacity = 1024
-    keys = np.empty(capacity)
-    items = np.empty(capacity, dtype=np.int64)
-    size = _heap_push(keys, items, 0, 0.0, start)
+    diagonal = weight * (1.4142135623730951 - 1.0)
     g[start] = 0.0
     parent[start] = -1
-    mark[start] = open_mark
+    keys[0] = 0.0
+    items[0] = start
+    state[start] = base
+    size = 1
+    largest = 1
     expanded = 0
+    found = False
     while size > 0:
-        u, size = _heap_pop(keys, items, size)
-        if mark[u] == closed_mark:
-            continue
-        mark[u] = closed_mark
+        u = _pop_min(keys, items, state, base, size)
+        size -= 1
+        state[u] = closed
         expanded += 1
         if u == goal:
+            found = True
             break
-        ur, uc = u // width, u % width
-        cost_u = lut[flat[u]] if u != start else start_cost
+        if expanded >= budget:
+            return np.zeros(0, dtype=np.int64), -1.0, expanded, largest
+        ur = u // width
+        uc = u - ur * width
+        gu = g[u]
+        half_u = half[flat[u]] if u != start else 0.5 * start_cost
+        interior = 0 < ur < height - 1 and 0 < uc < width - 1
         for k in range(8):
             vr = ur + drows[k]
             vc = uc + dcols[k]
-            if vr < 0 or vr >= height or vc < 0 or vc >= width:
+            if not interior and (vr < 0 or vr >= height or vc < 0 or vc >= width):
                 continue
             v = vr * width + vc
-            if mark[v] == closed_mark:
+            s = state[v]
+            if s == closed:
                 continue
-            cost_v = lut[flat[v]]
-            if cost_v == np.inf:
+            half_v = half[flat[v]]
+            if half_v == np.inf or (restricted and not corridor[row_block[vr], col_block[vc]]):
                 continue
-            tentative = g[u] + steps[k] * 0.5 * (cost_u + cost_v)
-            if mark[v] != open_mark or tentative < g[v]:
-                mark[v] = open_mark
-                g[v] = tentative
-                parent[v] = u
+            tentative = gu + steps[k] * (half_u + half_v)
+            if s < base or s >= closed:  # unseen in this search: open it
+                if size == capacity:
+                    return np.zeros(0, dtype=np.int64), -2.0, expanded, size + 1
                 dr = abs(vr - goal_row)
                 dc = abs(vc - goal_col)
-                h = weight * (max(dr, dc) + (1.4142135623730951 - 1.0) * min(dr, dc))
-                if size == capacity:
-                    capacity *= 2
-                    grown_keys = np.empty(capacity)
-                    grown_items = np.empty(capacity, dtype=np.int64)
-                    grown_keys[:size] = keys[:size]
-                    grown_items[:size] = items[:size]
-                    keys, items = grown_keys, grown_items
-                size = _heap_push(keys, items, size, tentative + h, v)
-    if mark[goal] != closed_mark:
-        return np.zeros(0, dtype=np.int64), np.inf, expanded
+                h = weight * dr + diagonal * dc if dr > dc else weight * dc + diagonal * dr
+                g[v] = tentative
+                parent[v] = u
+                keys[size] = tentative + h
+                items[size] = v
+                _sift_up(keys, items, state, base, size)
+                size += 1
+                if size > largest:
+                    largest = size
+            elif tentative < g[v]:  # open: a cheaper way in lowers its key by as much
+                i = s - base
+                keys[i] += tentative - g[v]
+                g[v] = tentative
+                parent[v] = u
+                _sift_up(keys, items, state, base, i)
+    if not found:
+        return np.zeros(0, dtype=np.int64), np.inf, expanded, largest
     length = 1
     node = goal
     while node != start:
@@ -191,7 +254,151 @@ def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: flo
     for i in range(length - 1, -1, -1):
         path[i] = node
         node = parent[node]
-    return path, g[goal], expanded
+    return path, g[goal], expanded, largest
+
+
+@njit(cache=True)
+def _taut(costs: np.ndarray, cells: np.ndarray, neutral: float, factor: float,
+          allow_unknown: bool) -> np.ndarray:
+    """Indices into ``cells`` (a flat-index cell path) of the vertices of its cost-aware
+    string-pulled version.
+
+    From each vertex the next is the farthest path cell, found by doubling then bisecting,
+    whose straight segment (centre to centre) crosses only enterable cells and costs no more
+    than the path it replaces: the segment's cost is the exact line integral of the cell cost
+    (length inside each cell times ``neutral + factor * cost``), the path's is its cell-graph
+    cost. On open floor every visible cell qualifies, so the zig-zag of 8-connected moves
+    becomes one straight segment; near costs the path is only straightened where that is no
+    dearer.
+    """
+    width = costs.shape[1]
+    flat = costs.ravel()
+    lut = np.empty(256)
+    for c in range(253):
+        lut[c] = neutral + factor * c
+    lut[253] = np.inf
+    lut[254] = np.inf
+    lut[255] = neutral if allow_unknown else np.inf
+    n = cells.size
+    # The cell-graph cost along the path (escape cells count as dear; no segment touches
+    # them, since a segment may only cross enterable cells).
+    cum = np.zeros(n)
+    dear = neutral + factor * 253.0
+    for i in range(1, n):
+        a, b = cells[i - 1], cells[i]
+        ca, cb = min(lut[flat[a]], dear), min(lut[flat[b]], dear)
+        step = 1.4142135623730951 if (a // width != b // width and a % width != b % width) \
+            else 1.0
+        cum[i] = cum[i - 1] + step * 0.5 * (ca + cb)
+    vertices = np.empty(n, dtype=np.int64)
+    vertices[0] = 0
+    count = 1
+    a = 0
+    while a < n - 1:
+        best = a + 1
+        bad = -1
+        j = a + 2
+        while True:  # double the reach while the segment qualifies...
+            if j > n - 1:
+                j = n - 1
+            if j <= best:
+                break
+            if _segment_cost(flat, width, lut, cells[a], cells[j]) <= \
+                    (cum[j] - cum[a]) * (1.0 + 1e-9) + 1e-9:
+                best = j
+                j = a + 2 * (j - a)
+            else:
+                bad = j
+                break
+        if bad > 0:  # ...then bisect between the last that did and the first that did not
+            while bad - best > 1:
+                mid = (best + bad) // 2
+                if _segment_cost(flat, width, lut, cells[a], cells[mid]) <= \
+                        (cum[mid] - cum[a]) * (1.0 + 1e-9) + 1e-9:
+                    best = mid
+                else:
+                    bad = mid
+        vertices[count] = best
+        count += 1
+        a = best
+    return vertices[:count]
+
+
+@njit(cache=True)
+def _segment_cost(flat: np.ndarray, width: int, lut: np.ndarray, a: int, b: int) -> float:
+    """Line integral of the cell cost from the centre of cell ``a`` to that of ``b`` (flat
+    indices), in cell lengths; inf when it crosses a cell that is not entered. The cells are
+    walked in order (Amanatides & Woo); where the line passes exactly through a corner, one of
+    the two cells beside it must be enterable too: a segment may touch an obstacle's corner (as
+    a diagonal move of the search does), never squeeze between two obstacles."""
+    ar, ac = a // width, a % width
+    br, bc = b // width, b % width
+    dr, dc = br - ar, bc - ac
+    length = math.sqrt(dr * dr + dc * dc)
+    step_r = 1 if dr > 0 else -1
+    step_c = 1 if dc > 0 else -1
+    delta_r = 1.0 / abs(dr) if dr != 0 else np.inf
+    delta_c = 1.0 / abs(dc) if dc != 0 else np.inf
+    next_r = 0.5 * delta_r
+    next_c = 0.5 * delta_c
+    r, c = ar, ac
+    t = 0.0
+    total = 0.0
+    while True:
+        cost = lut[flat[r * width + c]]
+        if cost == np.inf:
+            return np.inf
+        t_next = min(next_r, next_c, 1.0)
+        total += (t_next - t) * cost
+        if t_next >= 1.0:
+            break
+        t = t_next
+        if next_r < next_c:
+            r += step_r
+            next_r += delta_r
+        elif next_c < next_r:
+            c += step_c
+            next_c += delta_c
+        else:
+            if lut[flat[(r + step_r) * width + c]] == np.inf and \
+                    lut[flat[r * width + c + step_c]] == np.inf:
+                return np.inf
+            r += step_r
+            c += step_c
+            next_r += delta_r
+            next_c += delta_c
+    return total * length
+
+
+@njit(cache=True)
+def _coarsen(grid: np.ndarray, k: int, allow_unknown: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Two copies of ``grid`` with k x k cells per cell: the dearest cost of each block
+    (LETHAL when any of its cells is not entered) and the cheapest (LETHAL when none is).
+    Cells past the grid's edge are left out; unknown cells cost 0 when entered."""
+    h, w = grid.shape
+    hc, wc = (h + k - 1) // k, (w + k - 1) // k
+    dear = np.zeros((hc, wc), dtype=np.uint8)
+    cheap = np.full((hc, wc), 254, dtype=np.uint8)
+    for r in range(h):
+        rc = r // k
+        cc = 0
+        within = 0  # a counter, not a division per cell
+        for c in range(w):
+            v = grid[r, c]
+            if v == 255 and allow_unknown:
+                v = 0
+            if v >= 253:
+                dear[rc, cc] = 254
+            else:
+                if v > dear[rc, cc]:
+                    dear[rc, cc] = v
+                if v < cheap[rc, cc]:
+                    cheap[rc, cc] = v
+            within += 1
+            if within == k:
+                within = 0
+                cc += 1
+    return dear, cheap
 
 
 class GlobalPlanner:
@@ -207,16 +414,20 @@ class GlobalPlanner:
         escape_penalty: extra cost per cell when the start is inside an inscribed or personal
             zone and the path has to leave it.
         exact_search_max_cells: grids up to this size get an exact A* over the whole grid;
-            larger ones are searched coarse-to-fine (see :meth:`_corridor`).
+            on larger ones the exact A* gets a budget of expansions (a few times the octile
+            distance) and, past it, the search goes coarse-to-fine (see :meth:`_corridor`).
         coarse_factor: fine cells per coarse cell side for the coarse-to-fine search.
         corridor_margin: coarse cells either side of the coarse path searched at full
             resolution.
+        smooth_path: straighten the cell path where that costs no more (see :func:`_taut`);
+            false returns the 8-connected cell path itself.
     """
 
     def __init__(self, *, neutral_cost: float = 50.0, cost_factor: float = 3.0,
                  allow_unknown: bool = False, tolerance: float = 0.5,
                  escape_penalty: float = 1000.0, exact_search_max_cells: int = 600_000,
-                 coarse_factor: int = 2, corridor_margin: int = 4) -> None:
+                 coarse_factor: int = 4, corridor_margin: int = 1,
+                 smooth_path: bool = True) -> None:
         if not neutral_cost > 0:
             raise ConfigError(f"must be > 0, got {neutral_cost}", key="neutral_cost")
         if not cost_factor >= 0:
@@ -234,19 +445,42 @@ class GlobalPlanner:
         self.exact_search_max_cells = int(exact_search_max_cells)
         self.coarse_factor = int(coarse_factor)
         self.corridor_margin = int(corridor_margin)
+        self.smooth_path = bool(smooth_path)
         self._workspaces: dict[int, list] = {}
+        # The A* heap, kept across searches (it holds the frontier: a few thousand cells).
+        self._heap_keys = np.empty(1 << 14)
+        self._heap_items = np.empty(1 << 14, dtype=np.int64)
+        self._blocks: dict[tuple[int, int, int], tuple[np.ndarray, np.ndarray]] = {}
 
     def _search(self, costs: np.ndarray, start: int, goal: int, neutral: float,
-                factor: float) -> tuple[np.ndarray, float, int]:
-        """One A* search, with a workspace kept per grid size (no per-search allocation)."""
+                factor: float, corridor: np.ndarray | None = None, block: int = 1,
+                budget: int = 2**62) -> tuple[np.ndarray, float, int]:
+        """One A* search, with a workspace kept per grid size (no per-search allocation);
+        within ``corridor`` (blocks of ``block`` cells) when given; cost -1 past ``budget``."""
         n = costs.size
         space = self._workspaces.get(n)
-        if space is None or space[3] >= 2**30:
-            space = [np.empty(n), np.empty(n, dtype=np.int64), np.zeros(n, dtype=np.int32), 0]
+        if space is None or space[0] >= 2**29:
+            space = [0, np.empty(n), np.empty(n, dtype=np.int32), np.zeros(n, dtype=np.int64)]
             self._workspaces[n] = space
-        space[3] += 1
-        return _astar(costs, start, goal, neutral, factor, self.allow_unknown,
-                      self.escape_penalty, space[0], space[1], space[2], space[3])
+        h, w = costs.shape
+        if corridor is None:
+            corridor, block = _EVERYWHERE, max(h, w)
+        key = (h, w, block)
+        blocks = self._blocks.get(key)
+        if blocks is None:
+            blocks = (np.arange(h) // block, np.arange(w) // block)
+            self._blocks[key] = blocks
+        while True:
+            space[0] += 1
+            path, cost, expanded, largest = _astar(
+                costs, start, goal, neutral, factor, self.allow_unknown, self.escape_penalty,
+                space[1], space[2], space[3], self._heap_keys, self._heap_items,
+                space[0], corridor, blocks[0], blocks[1], budget)
+            if cost != -2.0:
+                return path, cost, expanded
+            # The frontier outgrew the heap (kept across searches): grow it, search again.
+            self._heap_keys = np.empty(2 * largest)
+            self._heap_items = np.empty(2 * largest, dtype=np.int64)
 
     def cell_cost(self, cost: int) -> float:
         """The navfn-style cost of crossing one cell of costmap value ``cost``."""
@@ -287,64 +521,112 @@ class GlobalPlanner:
         grid = np.ascontiguousarray(grid)
         cells = np.zeros(0, dtype=np.int64)
         expanded = 0
+        search = "exact"
         if grid.size > self.exact_search_max_cells:
-            corridor, expanded = self._corridor(grid, (sr, sc), (gr, gc))
-            if corridor is not None:
-                cells, cost, fine = self._search(np.where(corridor, grid, LETHAL_OBSTACLE),
-                                                     start_index, goal_index, self.neutral_cost,
-                                                     self.cost_factor)
-                expanded += fine
+            # Exact while it is quick: a path across open floor expands about its octile
+            # length in cells, and coarse-to-fine costs about as much as expanding 1/64 of
+            # the grid (two coarse searches, a coarsening pass, the fine corridor). Past the
+            # larger of the two (a detour, a maze), coarse-to-fine.
+            dr, dc = abs(sr - gr), abs(sc - gc)
+            budget = max(int(4 * (max(dr, dc) + (_SQRT2 - 1.0) * min(dr, dc))) + 1000,
+                         grid.size // 64)
+            cells, cost, expanded = self._search(grid, start_index, goal_index,
+                                                 self.neutral_cost, self.cost_factor,
+                                                 budget=budget)
+            if cost < 0:
+                corridor, coarse = self._corridor(grid, (sr, sc), (gr, gc))
+                expanded += coarse
+                if corridor is not None:
+                    cells, cost, fine = self._search(grid, start_index, goal_index,
+                                                     self.neutral_cost, self.cost_factor,
+                                                     corridor, self.coarse_factor)
+                    expanded += fine
+                    search = "coarse-to-fine"
         if cells.size == 0:  # small grid, or the corridor missed: search the whole grid
             cells, cost, more = self._search(grid, start_index, goal_index, self.neutral_cost,
                                              self.cost_factor)
             expanded += more
+            search = "exact"
         if cells.size == 0:
             return PlanResult(goal_cell=(gr, gc), expanded=int(expanded),
                               reason=f"no path from ({start[0]:.2f}, {start[1]:.2f}) to "
                                      f"({goal[0]:.2f}, {goal[1]:.2f}): the goal is cut off by "
                                      f"obstacles or personal zones")
         rows, cols = np.divmod(cells, width)
+        search_cells = np.stack([rows, cols], axis=1)
+        if self.smooth_path and cells.size > 2:
+            points, point_cells = self._straighten(grid, search_cells)
+        else:
+            points = search_cells + 0.5
+            point_cells = search_cells
         res = costmap.resolution
-        xs = costmap.origin_x + (cols + 0.5) * res
-        ys = costmap.origin_y + (rows + 0.5) * res
+        xs = costmap.origin_x + points[:, 1] * res
+        ys = costmap.origin_y + points[:, 0] * res
         return PlanResult(path=list(zip(xs.tolist(), ys.tolist())), cost=float(cost),
-                          cells=np.stack([rows, cols], axis=1), goal_cell=(int(gr), int(gc)),
-                          expanded=int(expanded))
+                          cells=point_cells, search_cells=search_cells,
+                          goal_cell=(int(gr), int(gc)), expanded=int(expanded), search=search)
+
+    def _straighten(self, grid: np.ndarray,
+                    cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Points (cell units, at most one cell apart) along the string-pulled ``cells``, and
+        the cell under each. (Pulling the result's own cells a second time takes out a few
+        more kinks but compares segments with a cell-graph cost the first pass already
+        undercut, so it could make the way up to ~20 % dearer on noisy costs: one pass.)"""
+        width = grid.shape[1]
+        vertices = _taut(grid, cells[:, 0] * width + cells[:, 1], self.neutral_cost,
+                         self.cost_factor, self.allow_unknown)
+        points = _resample(cells[vertices].astype(np.float64) + 0.5)
+        point_cells = np.floor(points).astype(np.int64)
+        # A point exactly on a corner an obstacle touches may floor into that obstacle: its
+        # cell is then the one before it (every cell a segment crosses is enterable; cell
+        # centres are the search's own cells, which may be escape cells).
+        values = grid[point_cells[:, 0], point_cells[:, 1]]
+        blocked = values >= INSCRIBED_INFLATED_OBSTACLE
+        if self.allow_unknown:
+            blocked &= values != NO_INFORMATION
+        blocked &= ~(np.abs(points - np.floor(points) - 0.5) < 1e-9).all(axis=1)
+        blocked[0] = False
+        for i in np.nonzero(blocked)[0]:
+            point_cells[i] = point_cells[i - 1]
+        return points, point_cells
 
     def _corridor(self, grid: np.ndarray, start: tuple[int, int],
                   goal: tuple[int, int]) -> tuple[np.ndarray | None, int]:
-        """Fine cells near an A* path on a coarse copy of the grid (None without one), and
-        the coarse cells expanded.
+        """The coarse cells near A* paths on two coarse copies of the grid (None without
+        either path), and the coarse cells expanded.
 
-        A coarse cell is passable when any of its fine cells is, at the cheapest of their
-        costs, so no passage is lost; the fine search then runs inside the coarse path
-        widened by ``corridor_margin`` coarse cells. On large grids this trades the
-        guaranteed optimum for speed (measured within 1 % in benchmarks/bench_navigation.py).
+        On the dear copy a coarse cell is passable only when all of its fine cells are, at the
+        dearest of their costs: its path never crosses a thin wall, so the fine search inside
+        it always finds a way, but it misses passages narrower than about two coarse cells. On
+        the cheap copy a coarse cell is passable when any fine cell is, at the cheapest cost:
+        it keeps every passage but may lead through a thin wall. The fine search runs in the
+        dear path widened by ``corridor_margin`` coarse cells, joined by the cheap one when
+        that is more than 3 % cheaper (a narrower passage may pay off; otherwise the second
+        corridor only doubles the fine search). On large grids this trades the guaranteed
+        optimum for speed (measured in benchmarks/bench_navigation.py).
         """
         k = self.coarse_factor
-        h, w = grid.shape
-        hc, wc = -(-h // k), -(-w // k)
-        padded = np.full((hc * k, wc * k), LETHAL_OBSTACLE, dtype=np.uint8)
-        passable = grid < INSCRIBED_INFLATED_OBSTACLE
-        if self.allow_unknown:
-            passable |= grid == NO_INFORMATION
-        padded[:h, :w] = np.where(passable, np.where(grid == NO_INFORMATION, 0, grid),
-                                  LETHAL_OBSTACLE)
-        # Two single-axis reductions: much faster than one over axes (1, 3).
-        coarse = np.ascontiguousarray(
-            padded.reshape(hc, k, wc * k).min(axis=1).reshape(hc, wc, k).min(axis=2))
-        for r, c in (start, goal):  # the endpoints' blocks stay open (escape, tolerance)
-            coarse[r // k, c // k] = min(int(coarse[r // k, c // k]), MAX_NON_OBSTACLE)
-        path, _, expanded = self._search(coarse, (start[0] // k) * wc + start[1] // k,
-                                         (goal[0] // k) * wc + goal[1] // k,
-                                         self.neutral_cost * k, self.cost_factor * k)
-        if path.size == 0:
-            return None, expanded
+        dear, cheap = _coarsen(grid, k, self.allow_unknown)
+        hc, wc = dear.shape
         mask = np.zeros((hc, wc), dtype=bool)
-        mask[path // wc, path % wc] = True
+        expanded = 0
+        dear_cost = math.inf
+        for coarse in (dear, cheap):
+            for r, c in (start, goal):  # the endpoints' blocks stay open (escape, tolerance)
+                coarse[r // k, c // k] = min(int(coarse[r // k, c // k]), MAX_NON_OBSTACLE)
+            path, cost, more = self._search(coarse, (start[0] // k) * wc + start[1] // k,
+                                            (goal[0] // k) * wc + goal[1] // k,
+                                            self.neutral_cost * k, self.cost_factor * k)
+            expanded += more
+            if coarse is dear:
+                dear_cost = cost
+            if path.size and (coarse is dear or cost < _CHEAP_JOIN * dear_cost):
+                mask[path // wc, path % wc] = True
+        if not mask.any():
+            return None, expanded
         mask = ndimage.binary_dilation(mask, np.ones((3, 3), dtype=bool),
                                        iterations=self.corridor_margin)
-        return np.repeat(np.repeat(mask, k, axis=0), k, axis=1)[:h, :w], expanded
+        return mask, expanded
 
     def _enterable(self, cost: int) -> bool:
         if cost == NO_INFORMATION:
