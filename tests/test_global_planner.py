@@ -244,3 +244,51 @@ def test_straightened_paths_avoid_obstacles_and_cost_no_more_than_the_cell_path(
         assert _length(result.path) <= 0.05 * float(np.where(
             np.abs(np.diff(result.search_cells, axis=0)).sum(axis=1) == 2, math.sqrt(2),
             1.0).sum()) + 1e-9
+
+
+def test_uniform_cost_grids_are_jump_point_searched_at_the_exact_dijkstra_cost() -> None:
+    # A static layer alone: every enterable cell costs the same, so the planner uses jump point
+    # search. Its cost must still be the exact Dijkstra's on the cell graph (the same graph:
+    # a diagonal move needs only its target cell), its cells a chain of enterable cells.
+    skimage_graph = pytest.importorskip("skimage.graph")
+    rng = np.random.default_rng(3)
+    planner, astar = GlobalPlanner(), GlobalPlanner(jump_points=False)
+    searched = 0
+    for trial in range(120):
+        h, w = (int(x) for x in rng.integers(5, 60, 2))
+        grid = np.where(rng.random((h, w)) < rng.uniform(0.0, 0.45), LETHAL_OBSTACLE,
+                        0).astype(np.uint8)
+        if trial % 3 == 0:
+            grid[rng.random((h, w)) < 0.05] = 255  # unknown: never entered
+        free = np.argwhere(grid == 0)
+        if len(free) < 2:
+            continue
+        start, goal = free[rng.integers(len(free), size=2)]
+        costmap = Costmap2D(w, h, 0.05)
+        costmap.grid[:] = grid
+        where = (costmap.map_to_world(start[1], start[0]), costmap.map_to_world(goal[1], goal[0]))
+        result = planner.plan(costmap, *where, tolerance=0.0)
+        cell_cost = np.where(grid < 253, 50.0, np.inf)
+        cumulative, _ = skimage_graph.MCP_Geometric(cell_cost, fully_connected=True).find_costs(
+            [tuple(start)], [tuple(goal)])
+        exact = cumulative[tuple(goal)]
+        if not np.isfinite(exact):
+            assert not result.ok and "no path" in result.reason
+            continue
+        searched += 1
+        assert result.ok and result.search == "jump point"
+        assert result.cost == pytest.approx(exact, rel=1e-9)
+        assert result.cost == pytest.approx(astar.plan(costmap, *where, tolerance=0.0).cost)
+        assert path_cost(costmap, result.search_cells, planner) == pytest.approx(result.cost)
+        cells = result.search_cells
+        assert (cells[0] == start).all() and (cells[-1] == goal).all()
+        assert (np.abs(np.diff(cells, axis=0)).max(axis=1) == 1).all()
+        assert (grid[cells[:, 0], cells[:, 1]] == 0).all()
+    assert searched > 60
+
+
+def test_a_costmap_with_costs_is_not_jump_point_searched() -> None:
+    costmap = Costmap2D(40, 40, 0.05)
+    costmap.grid[10, 10] = 1  # one cell dearer than the others
+    result = GlobalPlanner().plan(costmap, (0.1, 0.1), (1.9, 1.9))
+    assert result.ok and result.search == "exact"

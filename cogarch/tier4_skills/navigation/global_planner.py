@@ -15,9 +15,11 @@ Python heap over a 500 x 500 grid takes seconds and scipy's Dijkstra cannot stop
 
 The robot does not follow the 8-connected cells (up to 8 % longer than a straight line, in
 a staircase): :func:`_taut` pulls them straight wherever a straight segment costs no more,
-which gives any-angle paths on open floor and keeps every detour the costs ask for. Grids
-over ``exact_search_max_cells`` are searched exactly only while that is quick, then
-coarse-to-fine (:meth:`GlobalPlanner._corridor`).
+which gives any-angle paths on open floor and keeps every detour the costs ask for. A costmap
+whose enterable cells all cost the same (a static layer alone) is searched with jump point
+search (:mod:`cogarch.tier4_skills.navigation.jump_point`: the same optimum, ~10x faster on
+1-2 M cells). Other grids over ``exact_search_max_cells`` are searched exactly only while that
+is quick, then coarse-to-fine (:meth:`GlobalPlanner._corridor`).
 """
 
 from __future__ import annotations
@@ -37,6 +39,8 @@ from cogarch.tier4_skills.navigation.costmap import (
     NO_INFORMATION,
     Costmap2D,
 )
+from cogarch.tier4_skills.navigation.jump_point import free_grids, jump_point_search
+from cogarch.tier4_skills.navigation.search_heap import _pop_min, _sift_up
 
 _SQRT2 = math.sqrt(2.0)
 _CHEAP_JOIN = 0.97
@@ -71,7 +75,9 @@ class PlanResult:
             obstacle).
         reason: why planning failed, or "" on success.
         expanded: cells the search expanded (coarse and fine ones together).
-        search: "exact" (A* over the whole grid: the optimum) or "coarse-to-fine".
+        search: "exact" (A* over the whole grid: the optimum), "jump point" (jump point
+            search on a grid whose enterable cells all cost the same: the optimum too) or
+            "coarse-to-fine".
         recoverable: false when no recovery can help (a start or goal off the costmap).
     """
 
@@ -92,60 +98,11 @@ class PlanResult:
 
 
 @njit(cache=True)
-def _sift_up(keys: np.ndarray, items: np.ndarray, state: np.ndarray, base: int,
-             i: int) -> None:
-    """Move heap entry ``i`` up to its place; each moved cell's state (``base`` + its heap
-    position) follows it."""
-    key = keys[i]
-    item = items[i]
-    while i > 0:
-        up = (i - 1) >> 1
-        if keys[up] <= key:
-            break
-        keys[i] = keys[up]
-        items[i] = items[up]
-        state[items[i]] = base + i
-        i = up
-    keys[i] = key
-    items[i] = item
-    state[item] = base + i
-
-
-@njit(cache=True)
-def _pop_min(keys: np.ndarray, items: np.ndarray, state: np.ndarray, base: int,
-             size: int) -> int:
-    """Remove the heap's top (returned); the last entry sifts down from the root."""
-    top = items[0]
-    size -= 1
-    if size == 0:
-        return top
-    key = keys[size]
-    item = items[size]
-    i = 0
-    while True:
-        child = 2 * i + 1
-        if child >= size:
-            break
-        if child + 1 < size and keys[child + 1] < keys[child]:
-            child += 1
-        if keys[child] >= key:
-            break
-        keys[i] = keys[child]
-        items[i] = items[child]
-        state[items[i]] = base + i
-        i = child
-    keys[i] = key
-    items[i] = item
-    state[item] = base + i
-    return top
-
-
-@njit(cache=True)
 def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: float,
            allow_unknown: bool, escape_penalty: float, g: np.ndarray, parent: np.ndarray,
            state: np.ndarray, keys: np.ndarray, items: np.ndarray, search: int,
            corridor: np.ndarray, row_block: np.ndarray, col_block: np.ndarray,
-           budget: int) -> tuple[np.ndarray, float, int, int]:
+           budget: int, inflation: float) -> tuple[np.ndarray, float, int, int]:
     # g, parent and state are a workspace reused across searches, never reset: a cell is
     # open in this search when state[v] >> 32 == 2 * search (the low bits are its place in
     # the heap), closed when it is 2 * search + 1, and unseen otherwise. The heap holds each
@@ -183,7 +140,7 @@ def _astar(costs: np.ndarray, start: int, goal: int, neutral: float, factor: flo
                       1.4142135623730951, 1.0, 1.4142135623730951])
     # Breaking ties of f towards the goal (a heuristic weight of 1 + 1e-6) spares most of the
     # expansions across open floor; the path cost stays within 1e-6 of the optimum.
-    weight = neutral * (1.0 + 1e-6)
+    weight = neutral * inflation
     diagonal = weight * (1.4142135623730951 - 1.0)
     g[start] = 0.0
     parent[start] = -1
@@ -421,13 +378,16 @@ class GlobalPlanner:
             resolution.
         smooth_path: straighten the cell path where that costs no more (see :func:`_taut`);
             false returns the 8-connected cell path itself.
+        jump_points: search a costmap whose enterable cells all cost the same with jump
+            point search (:mod:`jump_point`: the same optimal cost, a fraction of the time on
+            large grids); false always uses the A*.
     """
 
     def __init__(self, *, neutral_cost: float = 50.0, cost_factor: float = 3.0,
                  allow_unknown: bool = False, tolerance: float = 0.5,
                  escape_penalty: float = 1000.0, exact_search_max_cells: int = 600_000,
                  coarse_factor: int = 4, corridor_margin: int = 1,
-                 smooth_path: bool = True) -> None:
+                 smooth_path: bool = True, jump_points: bool = True) -> None:
         if not neutral_cost > 0:
             raise ConfigError(f"must be > 0, got {neutral_cost}", key="neutral_cost")
         if not cost_factor >= 0:
@@ -446,6 +406,7 @@ class GlobalPlanner:
         self.coarse_factor = int(coarse_factor)
         self.corridor_margin = int(corridor_margin)
         self.smooth_path = bool(smooth_path)
+        self.jump_points = bool(jump_points)
         self._workspaces: dict[int, list] = {}
         # The A* heap, kept across searches (it holds the frontier: a few thousand cells).
         self._heap_keys = np.empty(1 << 14)
@@ -454,7 +415,8 @@ class GlobalPlanner:
 
     def _search(self, costs: np.ndarray, start: int, goal: int, neutral: float,
                 factor: float, corridor: np.ndarray | None = None, block: int = 1,
-                budget: int = 2**62) -> tuple[np.ndarray, float, int]:
+                budget: int = 2**62, inflation: float = 1.0 + 1e-6
+                ) -> tuple[np.ndarray, float, int]:
         """One A* search, with a workspace kept per grid size (no per-search allocation);
         within ``corridor`` (blocks of ``block`` cells) when given; cost -1 past ``budget``."""
         n = costs.size
@@ -475,10 +437,36 @@ class GlobalPlanner:
             path, cost, expanded, largest = _astar(
                 costs, start, goal, neutral, factor, self.allow_unknown, self.escape_penalty,
                 space[1], space[2], space[3], self._heap_keys, self._heap_items,
-                space[0], corridor, blocks[0], blocks[1], budget)
+                space[0], corridor, blocks[0], blocks[1], budget, inflation)
             if cost != -2.0:
                 return path, cost, expanded
             # The frontier outgrew the heap (kept across searches): grow it, search again.
+            self._heap_keys = np.empty(2 * largest)
+            self._heap_items = np.empty(2 * largest, dtype=np.int64)
+
+    def _lut(self) -> np.ndarray:
+        """Cell cost by costmap value (inf: never entered), as the A* computes it."""
+        lut = self.neutral_cost + self.cost_factor * np.arange(256, dtype=np.float64)
+        lut[INSCRIBED_INFLATED_OBSTACLE:] = np.inf
+        lut[NO_INFORMATION] = self.neutral_cost if self.allow_unknown else np.inf
+        return lut
+
+    def _jump(self, free: np.ndarray, free_t: np.ndarray, start: int, goal: int,
+              cell_cost: float) -> tuple[np.ndarray, float, int]:
+        """Jump point search on a uniform-cost grid, in the A*'s workspace and heap."""
+        h, w = free.shape[0] - 2, free.shape[1] - 2
+        n = h * w
+        space = self._workspaces.get(n)
+        if space is None or space[0] >= 2**29:
+            space = [0, np.empty(n), np.empty(n, dtype=np.int32), np.zeros(n, dtype=np.int64)]
+            self._workspaces[n] = space
+        while True:
+            space[0] += 1
+            path, cost, expanded, _, largest = jump_point_search(
+                free, free_t, w, cell_cost, start, goal, space[1], space[2], space[3],
+                self._heap_keys, self._heap_items, space[0])
+            if cost != -2.0:
+                return path, cost, expanded
             self._heap_keys = np.empty(2 * largest)
             self._heap_items = np.empty(2 * largest, dtype=np.int64)
 
@@ -522,7 +510,15 @@ class GlobalPlanner:
         cells = np.zeros(0, dtype=np.int64)
         expanded = 0
         search = "exact"
-        if grid.size > self.exact_search_max_cells:
+        lut = self._lut()
+        free, free_t, uniform = free_grids(grid.ravel(), grid.shape[0], grid.shape[1], lut) \
+            if self.jump_points else (None, None, -1.0)
+        if uniform > 0 and lut[grid.flat[start_index]] == uniform:
+            # Every enterable cell costs the same (a static layer alone): jump point search
+            # finds a path of the optimal cost expanding only where it may turn.
+            cells, cost, expanded = self._jump(free, free_t, start_index, goal_index, uniform)
+            search = "jump point"
+        elif grid.size > self.exact_search_max_cells:
             # Exact while it is quick: a path across open floor expands about its octile
             # length in cells, and coarse-to-fine costs about as much as expanding 1/64 of
             # the grid (two coarse searches, a coarsening pass, the fine corridor). Past the
@@ -542,7 +538,7 @@ class GlobalPlanner:
                                                      corridor, self.coarse_factor)
                     expanded += fine
                     search = "coarse-to-fine"
-        if cells.size == 0:  # small grid, or the corridor missed: search the whole grid
+        if cells.size == 0 and search != "jump point":  # small grid, or the corridor missed
             cells, cost, more = self._search(grid, start_index, goal_index, self.neutral_cost,
                                              self.cost_factor)
             expanded += more

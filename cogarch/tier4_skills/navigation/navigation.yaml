@@ -52,7 +52,12 @@ planner_server:
   cost_factor: 3.0
   tolerance: 0.5                    # m: a goal on an obstacle moves to a free cell this near
   allow_unknown: false
-  # Grids up to this size are searched exactly. On larger ones the exact A* gets a budget of
+  # A costmap whose enterable cells all cost the same (a static layer alone) is searched by
+  # jump point search, at the exact optimum whatever its size (11-19 ms CPU on Nav2's
+  # 1006 x 1674 warehouse and a 1000 x 1700 office floor, against A*'s 70-250 ms);
+  # false always uses the A* below.
+  jump_points: true
+  # Other grids up to this size are searched exactly. On larger ones the exact A* gets a budget of
   # expansions (4x the octile distance, at least 1/64 of the grid); past it the search goes
   # coarse-to-fine: A* on cells coarse_factor times bigger, then full resolution within
   # corridor_margin coarse cells of that path. On a 1000 x 1700 office floor with inflation the
