@@ -12,10 +12,10 @@ networkx.astar_path on the same grid graph.
 Large floors (issue 21: Nav2's NavFn plans Nav2's 1006 x 1674 warehouse in 9-23 ms with A*):
 a generated 1000 x 1700 office floor, and Nav2's warehouse map where ../shared/data (or
 COGARCH_SHARED_DATA) holds maps/warehouse.yaml, each as NavFn was measured (static layer only,
-unknown blocked). Per start/goal pair the planner and the project's exact A* (the same planner
-with no cell limit) are timed in the same run, with cells expanded, path length and cost; the
-length
-is compared with a lazy Theta* path (Nash, Koenig & Tovey 2010: any-angle A* on the same cells
+unknown blocked: every enterable cell costs the same, so the planner runs jump point search).
+Per start/goal pair the planner and the project's exact A* (the same planner with no cell limit
+and no jump point search) are timed in the same run (CPU, and wall with the load average), with
+cells expanded, path length and cost; the length is compared with a lazy Theta* path (Nash, Koenig & Tovey 2010: any-angle A* on the same cells
 and the same line-of-sight rule), the stand-in here for the shortest any-angle path.
 """
 
@@ -455,10 +455,10 @@ def _zigzags(path: np.ndarray) -> int:
 
 
 def _large_floor_rows(name: str, costmap: Costmap2D, pairs: int, repeats: int) -> list[dict]:
-    """Per pair: the planner (on 1-2 M cells a budgeted exact A*, then coarse-to-fine) and
-    the exact A* (time, cells expanded, length, cost), lazy Theta*."""
+    """Per pair: the planner (jump point search on these uniform-cost grids) and the exact A*
+    (time, cells expanded, length, cost), lazy Theta*."""
     planner = GlobalPlanner()
-    exact = GlobalPlanner(exact_search_max_cells=costmap.grid.size)
+    exact = GlobalPlanner(exact_search_max_cells=costmap.grid.size, jump_points=False)
     grid = np.ascontiguousarray(costmap.grid)
     free = grid < INSCRIBED_INFLATED_OBSTACLE
     res = costmap.resolution
@@ -470,15 +470,17 @@ def _large_floor_rows(name: str, costmap: Costmap2D, pairs: int, repeats: int) -
         figures = []
         for who in (planner, exact):
             result = who.plan(costmap, start_xy, goal_xy)  # load the numba cache once
-            samples = []
+            samples, walls = [], []
             for _ in range(repeats):
-                cpu = time.process_time()
+                cpu, wall = time.process_time(), time.perf_counter()
                 result = who.plan(costmap, start_xy, goal_xy)
                 samples.append(time.process_time() - cpu)
+                walls.append(time.perf_counter() - wall)
             points = (np.asarray(result.path) - [costmap.origin_x, costmap.origin_y]) / res
             length = float(np.hypot(*np.diff(points, axis=0).T).sum()) * res
-            figures.append((_median_ms(samples), result, length, points))
-        (ms, result, length, points), (exact_ms, exact_result, exact_length, _) = figures
+            figures.append((_median_ms(samples), result, length, points, _median_ms(walls)))
+        (ms, result, length, points, wall_ms), (exact_ms, exact_result, exact_length, _,
+                                                exact_wall_ms) = figures
         theta_cells, theta_expanded = _lazy_theta(free, start[0] * grid.shape[1] + start[1],
                                                   goal[0] * grid.shape[1] + goal[1])
         theta = theta_cells * res
@@ -488,10 +490,12 @@ def _large_floor_rows(name: str, costmap: Costmap2D, pairs: int, repeats: int) -
         worst_length = max(worst_length, over)
         zigzags += _zigzags(points)
         vertices = len(_vertices(points))
-        notes.append(f"{start}->{goal}: {ms:.0f} ms, {result.expanded} cells "
-                     f"({result.search}), {length:.2f} m ({over:+.2f} %, {vertices} vertices), "
-                     f"cost {(result.cost / exact_result.cost - 1) * 100:+.2f} % | exact "
-                     f"{exact_ms:.0f} ms, {exact_result.expanded} cells, {exact_length:.2f} m "
+        notes.append(f"{start}->{goal}: {ms:.0f} ms ({wall_ms:.0f} wall), "
+                     f"{result.expanded} cells ({result.search}), {length:.2f} m "
+                     f"({over:+.2f} %, {vertices} vertices), "
+                     f"cost {(result.cost / exact_result.cost - 1) * 100:+.2f} % | exact A* "
+                     f"{exact_ms:.0f} ms ({exact_wall_ms:.0f} wall), "
+                     f"{exact_result.expanded} cells, {exact_length:.2f} m "
                      f"(8-connected {_cell_length(exact_result.search_cells) * res:.2f} m) | "
                      f"lazy Theta* {theta:.2f} m, {theta_expanded} cells")
     per_pair = "; ".join(notes)
@@ -500,7 +504,8 @@ def _large_floor_rows(name: str, costmap: Costmap2D, pairs: int, repeats: int) -
          "measured": worst_ms, "unit": "ms CPU", "target": "<= 20 ms (NavFn A*) and <= exact",
          "passed": worst_ms <= 20.0 and worst_ratio <= 1.0,
          "reference": f"worst time / exact A*'s in the same run: {worst_ratio:.2f}; "
-                      f"per pair (planner | exact A* | lazy Theta*): {per_pair}"},
+                      f"load {os.getloadavg()[0]:.1f}; per pair (planner | exact A* | lazy "
+                      f"Theta*): {per_pair}"},
         {"benchmark": f"global path length over lazy Theta*, {name}", "measured": worst_length,
          "unit": "% (worst pair)", "target": "<= 1 %, no zig-zag",
          "passed": worst_length <= 1.0 and zigzags == 0,

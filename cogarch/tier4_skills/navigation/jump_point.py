@@ -32,21 +32,18 @@ def free_grids(flat: np.ndarray, height: int, width: int, lut: np.ndarray
     cost of every enterable cell when they all cost the same, else -1; then no grids). The
     transposed copy is what makes a vertical scan read memory in order (a scan down a column
     of the grid missed the cache at every cell: ~100 ns a cell on the warehouse)."""
-    # Costs first, stopping at the first that differs (costmaps with costs stop early).
-    first = np.inf
-    for i in range(flat.size):
-        cost = lut[flat[i]]
-        if cost != np.inf:
-            if first == np.inf:
-                first = cost
-            elif cost != first:
-                empty = np.zeros((0, 0), dtype=np.uint8)
-                return empty, empty, -1.0
+    # One pass: stop at the first cost that differs (costmaps with costs stop early).
     free = np.zeros((height + 2, width + 2), dtype=np.uint8)
+    first = np.inf
     for r in range(height):
         for c in range(width):
-            if lut[flat[r * width + c]] != np.inf:
+            cost = lut[flat[r * width + c]]
+            if cost != np.inf:
                 free[r + 1, c + 1] = 1
+                if cost != first:
+                    if first != np.inf:
+                        return free[:0, :0], free[:0, :0], -1.0
+                    first = cost
     free_t = np.zeros((width + 2, height + 2), dtype=np.uint8)
     tile = 64
     for r0 in range(0, height + 2, tile):
@@ -129,9 +126,10 @@ def _sign(x: int) -> int:
 
 
 @njit(cache=True)
-def jump_point_search(free: np.ndarray, free_t: np.ndarray, width: int, cell_cost: float, start: int, goal: int, g: np.ndarray,
-                      parent: np.ndarray, state: np.ndarray, keys: np.ndarray,
-                      items: np.ndarray, search: int) -> tuple[np.ndarray, float, int, int, int]:
+def jump_point_search(free: np.ndarray, free_t: np.ndarray, width: int, cell_cost: float,
+                      start: int, goal: int, g: np.ndarray, parent: np.ndarray,
+                      state: np.ndarray, keys: np.ndarray, items: np.ndarray, search: int
+                      ) -> tuple[np.ndarray, float, int, int, int]:
     """Jump point search from ``start`` to ``goal`` (flat indices) where every enterable cell
     (``free`` and ``free_t`` from :func:`free_grids`) costs ``cell_cost``.
 
