@@ -456,8 +456,9 @@ def _zigzags(path: np.ndarray) -> int:
 
 def _large_floor_rows(name: str, costmap: Costmap2D, pairs: int, repeats: int) -> list[dict]:
     """Per pair: the planner (jump point search on these uniform-cost grids) and the exact A*
-    (time, cells expanded, length, cost), lazy Theta*."""
-    planner = GlobalPlanner()
+    (time, cells expanded, length, cost), lazy Theta*. The planner straightens its paths here
+    (``smooth_path``, off by default: see navigation.yaml), since length is what is measured."""
+    planner = GlobalPlanner(smooth_path=True)
     exact = GlobalPlanner(exact_search_max_cells=costmap.grid.size, jump_points=False)
     grid = np.ascontiguousarray(costmap.grid)
     free = grid < INSCRIBED_INFLATED_OBSTACLE

@@ -181,7 +181,7 @@ def _length(path) -> float:
 def test_a_path_across_open_floor_is_one_straight_segment() -> None:
     costmap = Costmap2D(200, 120, 0.05)  # 10 x 6 m, all free
     start, goal = (0.525, 0.525), (8.025, 4.025)  # cell centres, 150 x 70 cells apart
-    planner = GlobalPlanner()
+    planner = GlobalPlanner(smooth_path=True)
     result = planner.plan(costmap, start, goal)
     assert result.ok
     assert _length(result.path) == pytest.approx(math.hypot(7.5, 3.5), rel=1e-9)
@@ -192,7 +192,7 @@ def test_a_path_across_open_floor_is_one_straight_segment() -> None:
     # The 8-connected cell path the search found is longer (its cost is the exact optimum).
     cells_length = 0.05 * (70 * math.sqrt(2) + 80)
     assert result.cost == pytest.approx(50.0 * cells_length / 0.05)
-    raw = GlobalPlanner(smooth_path=False).plan(costmap, start, goal)
+    raw = GlobalPlanner().plan(costmap, start, goal)  # the default: the cell path
     assert _length(raw.path) == pytest.approx(cells_length)
     assert (raw.cells == raw.search_cells).all()
 
@@ -211,7 +211,7 @@ def _line_cost(costmap: Costmap2D, path, planner: GlobalPlanner, samples: int = 
 
 def test_straightened_paths_avoid_obstacles_and_cost_no_more_than_the_cell_path() -> None:
     rng = np.random.default_rng(3)
-    planner = GlobalPlanner()
+    planner = GlobalPlanner(smooth_path=True)
     for _ in range(15):
         costmap = Costmap2D(80, 60, 0.05)
         grid = costmap.grid

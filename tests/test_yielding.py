@@ -133,15 +133,11 @@ def test_the_robot_stands_for_a_negative_walker_crossing_its_path_then_goes_on()
     stood = [v for _, v, yielding in trace if yielding]
     assert stood and sorted(stood)[len(stood) // 2] < 0.01  # standing (after braking)
     assert sum(y for _, _, y in trace) * 0.1 <= 15.0 + 0.2  # the cap holds
-    # It keeps out of the walker's 1.6 m zone all the way (measured 1.80 m), and further from
-    # them than the same robot that never yields (1.57 m). On the 8-connected cell path these
-    # were 1.48 against 1.11 m and the test asked for 0.25 m more; on the straightened path
-    # the robot that never yields crosses behind the walker while they are at the far end of
-    # their beat, so the comparison alone can no longer show what standing is worth, and the
-    # zone itself is the bound (stricter than 1.11 + 0.25 m).
+    # It keeps much further from the walker than the same robot that never yields (measured
+    # 1.48 against 1.11 m; the walker turns back at the end of its beat, which no constant-
+    # velocity prediction foresees, so not the whole 1.6 m).
     _, never = crossing_run(0.0)
-    assert min(d for d, _, _ in trace) >= 1.6
-    assert min(d for d, _, _ in trace) > min(d for d, _, _ in never)
+    assert min(d for d, _, _ in trace) >= min(d for d, _, _ in never) + 0.25
 
 
 # ---------------------------------------------------------------- beats (walkers to and fro)

@@ -387,7 +387,7 @@ class GlobalPlanner:
                  allow_unknown: bool = False, tolerance: float = 0.5,
                  escape_penalty: float = 1000.0, exact_search_max_cells: int = 600_000,
                  coarse_factor: int = 4, corridor_margin: int = 1,
-                 smooth_path: bool = True, jump_points: bool = True) -> None:
+                 smooth_path: bool = False, jump_points: bool = True) -> None:
         if not neutral_cost > 0:
             raise ConfigError(f"must be > 0, got {neutral_cost}", key="neutral_cost")
         if not cost_factor >= 0:

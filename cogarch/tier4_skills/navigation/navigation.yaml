@@ -68,8 +68,12 @@ planner_server:
   coarse_factor: 4
   corridor_margin: 1
   # Straighten the 8-connected cell path wherever a straight segment costs no more (any
-  # angle, no zig-zag); false follows the cell path itself.
-  smooth_path: true
+  # angle, no zig-zag); false follows the cell path itself. Off by default: straightened, the
+  # mood-adaptive robot passes people further out than the paper reports (2 of its 14
+  # findings no longer reproduce: the "just outside the zone" margin grows from +0.23 to
+  # +0.30 m and +0.25 to +0.34 m; docs/navigation.md), and the walker yield was tuned on
+  # cell paths. Turn it on for smoother, up to 4 % shorter paths.
+  smooth_path: false
 
 controller_server:
   controller_frequency: 10.0        # Hz
