@@ -30,6 +30,7 @@ def quiet_environment() -> Any:
     env = get_environment()
     env.credits_stream = None
     env.error_used_name = False
+    _skip_silenced_credits(env.factory)
     if "kairos" not in env.factory.engines:
         try:
             import up_kairos
@@ -37,6 +38,26 @@ def quiet_environment() -> Any:
             return env
         up_kairos.register(env)
     return env
+
+
+def _skip_silenced_credits(factory: Any) -> None:
+    """Make the factory's credits banner cost nothing while it is silenced.
+
+    unified-planning 1.3 calls ``inspect.stack()`` on every engine it creates (the source
+    lines of every frame are read, ~30 ms a solve in the elevator run) before it looks at
+    ``credits_stream``; with the stream off that is all the call does. The banner is
+    printed as before if someone turns the stream back on.
+    """
+    if getattr(factory, "_cogarch_quiet_credits", False):
+        return
+    original = type(factory)._print_credits
+
+    def print_credits(all_credits: Any) -> None:
+        if factory.environment.credits_stream is not None:
+            original(factory, all_credits)
+
+    factory._print_credits = print_credits
+    factory._cogarch_quiet_credits = True
 
 
 def base_problem(domain: Domain, metric: str | None = None) -> up_model.Problem:
