@@ -10,7 +10,7 @@ import numpy as np
 from cogarch.kernels import njit
 from cogarch.proxemics import PERSONAL_ZONE_RADIUS
 from cogarch.sim.dialogue_behaviour import DialogueBehaviour
-from cogarch.sim.floor_plan import FloorPlan
+from cogarch.sim.floor_plan import FloorPlan, _lookup
 from cogarch.sim.reactions import Reacting
 
 
@@ -266,23 +266,25 @@ class SocialForceModel:
             v.append(complex(robot[2], robot[3]))
             r.append(robot[4])
         others_pos, others_vel, others_radius = np.array(xy), np.array(v), np.array(r)
-        pos, vel, radius = others_pos[:n], others_vel[:n], others_radius[:n]
         max_speed = np.array([q.speed for q in people]) * p.max_speed_factor
         desired = self.desired_velocities(people, now)
-        walls = plan.wall_lookup(pos.real, pos.imag)
         walking = np.array([q.behaviour == "walk" for q in people], dtype=float)
         ignores = np.array([q.reacting.ignores_robot for q in people], dtype=np.bool_) \
-            if robot is not None else None
-        force = self.forces(pos, vel, radius, desired, plan, others_pos, others_vel, others_radius,
-                            walls, walking, ignores_robot=ignores)
-        new_vel, moving_speed = _integrate(vel, force, max_speed, dt)
-        new_pos = self._separate(pos + new_vel * dt, radius, robot)
-        # Never step deeper into a wall: stay put (and stop) rather than tunnel.
-        clear_new = plan.clearance(new_pos.real, new_pos.imag)
-        into_wall = (clear_new < radius * 0.9) & (clear_new < walls[0])
-        if into_wall.any():
-            new_pos[into_wall] = pos[into_wall]
-            new_vel[into_wall] = 0.0
+            if robot is not None else np.zeros(n, dtype=np.bool_)
+        distance = plan.distance
+        assert plan._nearest is not None
+        nearest_r, nearest_c = plan._nearest
+        rx, ry, rr = (float(robot[0]), float(robot[1]), float(robot[4])) if robot is not None \
+            else (0.0, 0.0, 0.0)
+        # One compiled call for the wall lookup, forces, integration, body separation and the
+        # wall check (the same kernels as forces(), _integrate and _separate, called in the
+        # same order): five calls' argument handling cost more than their maths.
+        new_pos, new_vel, moving_speed = _people_step(
+            others_pos, others_vel, others_radius, n, desired, max_speed, walking, ignores,
+            n if robot is not None else -1, distance, nearest_r, nearest_c, plan.origin[0],
+            plan.origin[1], plan.resolution, float(dt), rx, ry, rr, robot is not None,
+            p.desired / p.relaxation_time, p.obstacle, p.obstacle_sigma, p.social,
+            p.lambda_importance, p.gamma, p.n, p.n_prime, p.body_repulsion, p.body_range)
         moving = moving_speed.tolist()
         # Plain floats in one conversion each (indexing numpy scalars costs more per person).
         xs, ys = new_pos.real.tolist(), new_pos.imag.tolist()
@@ -352,6 +354,50 @@ def _social_forces(pos: np.ndarray, vel: np.ndarray, radius: np.ndarray, desired
             pair_sum += pair
         out[i] = force + pair_sum
     return out
+
+
+@njit(cache=True)
+def _people_step(others_pos: np.ndarray, others_vel: np.ndarray, others_radius: np.ndarray,
+                 n: int, desired_vel: np.ndarray, max_speed: np.ndarray, wall_weight: np.ndarray,
+                 ignores_robot: np.ndarray, robot_index: int, distance: np.ndarray,
+                 nearest_r: np.ndarray, nearest_c: np.ndarray, origin_x: float, origin_y: float,
+                 resolution: float, dt: float, robot_x: float, robot_y: float,
+                 robot_radius: float, has_robot: bool, pull: float, obstacle: float,
+                 obstacle_sigma: float, social: float, lambda_importance: float, gamma: float,
+                 n_side: float, n_prime: float, body_repulsion: float,
+                 body_range: float) -> tuple[np.ndarray, np.ndarray,
+                                             np.ndarray]:  # pragma: no cover - compiled
+    """:meth:`SocialForceModel.step`'s arithmetic: (new positions, velocities, speeds) of the
+    first ``n`` of ``others_*`` (the people; the robot, if any, is the last)."""
+    pos = others_pos[:n].copy()
+    vel = others_vel[:n].copy()
+    radius = others_radius[:n].copy()
+    xs = np.empty(n)
+    ys = np.empty(n)
+    for i in range(n):
+        xs[i] = pos[i].real
+        ys[i] = pos[i].imag
+    clearance, wall_x, wall_y = _lookup(distance, nearest_r, nearest_c, origin_x, origin_y,
+                                        resolution, xs, ys)
+    force = _social_forces(pos, vel, radius, desired_vel, others_pos, others_vel, others_radius,
+                           clearance, wall_x, wall_y, wall_weight, ignores_robot, robot_index,
+                           pull, obstacle, obstacle_sigma, social, lambda_importance, gamma,
+                           n_side, n_prime, body_repulsion, body_range)
+    new_vel, moving_speed = _integrate(vel, force, max_speed, dt)
+    moved = np.empty(n, dtype=np.complex128)
+    for i in range(n):
+        moved[i] = pos[i] + new_vel[i] * dt
+    new_pos = _separate_bodies(moved, radius, robot_x, robot_y, robot_radius, has_robot)
+    # Never step deeper into a wall: stay put (and stop) rather than tunnel.
+    for i in range(n):
+        xs[i] = new_pos[i].real
+        ys[i] = new_pos[i].imag
+    clear_new = _lookup(distance, None, None, origin_x, origin_y, resolution, xs, ys)[0]
+    for i in range(n):
+        if clear_new[i] < radius[i] * 0.9 and clear_new[i] < clearance[i]:
+            new_pos[i] = pos[i]
+            new_vel[i] = 0.0
+    return new_pos, new_vel, moving_speed
 
 
 @njit(cache=True)
