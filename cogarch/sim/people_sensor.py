@@ -82,6 +82,17 @@ class PeopleSensor:
     def __init__(self, spec: PeopleSensorSpec, rng: np.random.Generator) -> None:
         self.spec = spec
         self.rng = rng
+        # The confusion matrix's cumulative rows and, per mood read, what the reading says of
+        # the true mood (Bayes, equal priors): fixed with the spec, so worked out once here
+        # rather than for every face in every frame.
+        self._cumulative: list[np.ndarray] = []
+        self._posterior: list[dict[str, float]] = []
+        if spec.mood_confusion is not None:
+            confusion = np.asarray(spec.mood_confusion)
+            self._cumulative = [np.cumsum(confusion[k]) for k in range(len(MOODS))]
+            for read in range(len(MOODS)):
+                column = confusion[:, read] / confusion[:, read].sum()
+                self._posterior.append({m: float(column[k]) for k, m in enumerate(MOODS)})
 
     def can_see(self, plan: FloorPlan, pose: tuple[float, float, float],
                 people: list[SimPerson]) -> np.ndarray:
@@ -136,7 +147,12 @@ class PeopleSensor:
         visible &= ~miss
         cos_yaw, sin_yaw = math.cos(ryaw), math.sin(ryaw)
         out: list[PersonObservation] = []
-        for i in np.nonzero(visible)[0]:
+        seen = np.flatnonzero(visible).tolist()
+        if not seen:
+            return out
+        # Plain floats (the same values; indexing numpy scalars costs more per person).
+        dx, dy, dist, noise = dx.tolist(), dy.tolist(), dist.tolist(), noise.tolist()
+        for i in seen:
             person = people[i]
             # The face is visible when the person looks towards the robot.
             to_robot = math.atan2(-dy[i], -dx[i])
@@ -145,13 +161,10 @@ class PeopleSensor:
             mood = None
             probabilities = None
             if face and spec.mood_confusion is not None:
-                confusion = np.asarray(spec.mood_confusion)
-                row = np.cumsum(confusion[MOODS.index(person.mood)])
+                row = self._cumulative[MOODS.index(person.mood)]
                 read = int(min(np.searchsorted(row, mood_draw[i], side="right"), len(MOODS) - 1))
                 mood = MOODS[read]
-                # What the reading says of the true mood (Bayes, equal priors).
-                column = confusion[:, read] / confusion[:, read].sum()
-                probabilities = {m: float(column[k]) for k, m in enumerate(MOODS)}
+                probabilities = dict(self._posterior[read])
             elif face:
                 if mood_draw[i] < spec.mood_accuracy:
                     mood = person.mood
@@ -160,7 +173,7 @@ class PeopleSensor:
                     mood = others[int(wrong_mood[i])]
                 rest = (1.0 - spec.mood_accuracy) / (len(MOODS) - 1) if spec.mood_accuracy < 1.0 else 0.0
                 probabilities = {m: (spec.mood_accuracy if m == mood else rest) for m in MOODS}
-            mx, my = dx[i] + noise[i, 0], dy[i] + noise[i, 1]
+            mx, my = dx[i] + noise[i][0], dy[i] + noise[i][1]
             bx = cos_yaw * mx + sin_yaw * my
             by = -sin_yaw * mx + cos_yaw * my
             confidence = float(max(0.3, 1.0 - 0.08 * dist[i]))
