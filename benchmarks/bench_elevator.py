@@ -71,6 +71,14 @@ def first_runs() -> dict[str, tuple[float, int, float]]:
         shutil.copytree(package, unshipped / "cogarch",
                         ignore=shutil.ignore_patterns("__pycache__", "_kernels"))
         times["compiling"] = _cold_run(unshipped)
+        # The reference commit's code on the same challenge, warm as the second run above
+        # (its first run fills its caches): the same-run figure a speed-up is judged by.
+        from reference_code import reference_package
+
+        reference = reference_package(Path(root) / "reference")
+        if reference is not None:
+            _cold_run(reference)
+            times["reference"] = _cold_run(reference)
     return times
 
 
@@ -109,6 +117,8 @@ def run(quick: bool) -> list[dict]:
     (cold, code, cold_cpu), (warm, warm_code, warm_cpu), (compiling, _, compiling_cpu) = (
         first["first"], first["second"], first["compiling"])
     cold_load = os.getloadavg()[0]
+    from reference_code import reference_commit
+
     from cogarch.kernels import fresh_entries
 
     fresh = fresh_entries()
@@ -126,6 +136,14 @@ def run(quick: bool) -> list[dict]:
                       f"{len(fresh) - len(stale)} of {len(fresh)}"
                       + (f" (stale: {', '.join(stale)}; run python -m cogarch.kernels ship)"
                          if stale else "")},
+        {"benchmark": "elevator: one run in a new process, warm (cogarch run, seed 0): CPU s",
+         "measured": warm_cpu, "unit": "CPU s", "target": "<= 5 s wall",
+         "passed": warm <= 5.0 and warm_code == 0,
+         "reference": f"wall {warm:.1f} s; "
+                      + (f"{reference_commit()}: {first['reference'][2]:.1f} CPU s, wall "
+                         f"{first['reference'][0]:.1f} s in the same run; "
+                         if "reference" in first else "no reference commit found; ")
+                      + f"load average {os.getloadavg()[0]:.1f}"},
         {"benchmark": "elevator: one run, warm (median over the seeds)",
          "measured": statistics.median(plain["walls"]), "unit": "s", "target": "<= 5 s",
          "passed": statistics.median(plain["walls"]) <= 5.0,

@@ -50,6 +50,46 @@ def replace_time(task: ex.RunTask, limit: float) -> ex.RunTask:
     return replace(task, time_limit=limit)
 
 
+#: One Experiment 2 run in a child process: warm (numba, imports) on a 2 s run, then timed.
+_CHILD = """
+import json, sys, time
+from dataclasses import replace
+from cogarch.evaluation import experiments as ex
+spec = ex.load_experiments(sys.argv[1])["exp2"]
+task = ex.tasks_for([spec], seeds=1)[ex.METHODS.index(sys.argv[2])]
+ex.run_once(replace(task, time_limit=2.0))
+cpu = time.process_time()
+outcome = ex.run_once(task)
+cpu = time.process_time() - cpu
+print(json.dumps({"sim": outcome.sim_time, "cpu": cpu, "psi": outcome.metrics.get("psi")}))
+"""
+
+
+def _child_factor(package: Path, method: str) -> tuple[float, float]:
+    """(simulated s per CPU s, Psi) of one Experiment 2 run with ``package`` first on the path."""
+    env = {**os.environ, "PYTHONPATH": str(package)}
+    done = subprocess.run([sys.executable, "-c", _CHILD, str(ex.PAPER_EXPERIMENTS), method],
+                          capture_output=True, text=True, env=env, cwd=package, check=True)
+    result = json.loads(done.stdout.strip().splitlines()[-1])
+    return result["sim"] / result["cpu"], result["psi"]
+
+
+def _against_reference(method: str, rounds: int) -> tuple[float, float | None, str]:
+    """Experiment 2's simulated s per CPU s for this checkout and the reference commit, in
+    alternating child processes (the best of ``rounds`` each: on a loaded machine the
+    slower runs measure the others), and the reference's name."""
+    from reference_code import reference_commit, reference_package
+
+    with tempfile.TemporaryDirectory() as root:
+        reference = reference_package(Path(root) / "reference")
+        mine, theirs = [], []
+        for _ in range(rounds):
+            if reference is not None:
+                theirs.append(_child_factor(reference, method)[0])
+            mine.append(_child_factor(REPO, method)[0])
+    return max(mine), (max(theirs) if theirs else None), reference_commit()
+
+
 def _profile_shares(method: str) -> dict[str, float]:
     """Percent of one run's time spent in each hot spot (cumulative, so nested calls overlap)."""
     task = _exp2_task(method)
@@ -99,6 +139,15 @@ def run(quick: bool) -> list[dict]:
                  "reference": f"{cpu_factor:.0f}x per CPU second (this process's CPU time); "
                               f"{simulated:.0f} s simulated; load average "
                               f"{os.getloadavg()[0]:.1f}"})
+    mine, theirs, ref = _against_reference("mood", 1 if quick else 3)
+    rows.append({"benchmark": "Experiment 2, mood-adaptive, all layers: simulated / CPU second "
+                              "(child processes, best of alternating runs)",
+                 "measured": mine, "unit": "x per CPU s", "target": ">= 150x",
+                 "passed": mine >= 150,
+                 "reference": (f"{ref}: {theirs:.1f}x per CPU s in the same run "
+                               f"({mine / theirs:.2f}x faster); " if theirs else
+                               f"no reference ({ref} not found); ")
+                              + f"load average {os.getloadavg()[0]:.1f}"})
     default_factor, _, _ = _real_time_factor("default")
     rows.append({"benchmark": "Experiment 2, ROS default (inflation only): simulated / wall time",
                  "measured": default_factor, "unit": "x real time", "target": "(reference)",
