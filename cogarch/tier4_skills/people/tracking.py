@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from cogarch.tier4_skills.people.field_of_view import SensorView
 from cogarch.observations import MOODS, PersonObservation
@@ -321,7 +321,10 @@ class PeopleTracker:
             ValueError: an observation is in another frame and no graph was given.
             GraphError: the graph cannot place an observation's frame in the map.
         """
-        observed = [self._in_map(obs, graph) for obs in observations]
+        # One lookup of each observation frame's transform per frame of observations (the
+        # graph does not change during an update): the same transform for every person seen.
+        transforms: dict[str, Any] = {}
+        observed = [self._in_map(obs, graph, transforms) for obs in observations]
         if sensor_pose is None and self.view is not None and graph is not None:
             sensor_pose = self._sensor_pose(graph)
         matches = self._associate(observed, stamp)
@@ -361,13 +364,19 @@ class PeopleTracker:
             return None
         return (x, y, yaw)
 
-    def _in_map(self, obs: PersonObservation, graph: KnowledgeGraph | None) -> PersonObservation:
+    def _in_map(self, obs: PersonObservation, graph: KnowledgeGraph | None,
+                transforms: dict[str, Any] | None = None) -> PersonObservation:
         if obs.frame == self.map_frame:
             return obs
         if graph is None:
             raise ValueError(f"observation in frame '{obs.frame}' but the tracker works in "
                              f"'{self.map_frame}' and was given no graph to transform it")
-        point = graph.lookup_transform(self.map_frame, obs.frame).apply(obs.position)
+        transform = transforms.get(obs.frame) if transforms is not None else None
+        if transform is None:
+            transform = graph.lookup_transform(self.map_frame, obs.frame)
+            if transforms is not None:
+                transforms[obs.frame] = transform
+        point = transform.apply(obs.position)
         return replace(obs, position=(float(point[0]), float(point[1]), float(point[2])),
                        frame=self.map_frame)
 
