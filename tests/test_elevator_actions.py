@@ -31,6 +31,7 @@ from cogarch.tier3_actions.elevator import (
     WaitDoorsAction,
     WaitFloorAction,
 )
+from cogarch.tier3_actions.elevator.geometry import ElevatorGeometry
 from cogarch.tier4_skills.dialogue.skill import DialogueSkill
 from cogarch.tier4_skills.people.skill import PeopleDetectorSkill
 
@@ -305,6 +306,53 @@ def test_ride_floors_counts_the_floors_from_how_long_the_doors_stayed_shut() -> 
     assert action.ride_floors() is None
     graph.update_node("main_elevator", door_openings=3, last_ride_s=None)  # closing not seen
     assert action.ride_floors() is None
+
+
+def test_ride_floors_chain_over_stops_whose_floor_nobody_told() -> None:
+    # Alone in the cab from floor 0: a stop two floors up (nobody said which), then two
+    # floors again: the cab is back at floor 0 (4 is no floor), not "cannot tell".
+    runtime, world, kb = scene([], doors_open=False)
+    in_cab(world)
+    action = AskFloorAction()
+    runtime.add(action)
+    action.arguments = ("tiago", "main_elevator", "floor_2")
+    graph = runtime.graph
+    graph.update_node("main_elevator", travel_time_per_floor=4.0, door_cycle_time=2.0,
+                      boarded_floor=0, boarding_opening=1, floor_known=[1, 0],
+                      door_openings=3, rides=[[2, 12.1], [3, 11.9]])
+    assert action.ride_floors() == ({0}, False)  # two rides: not as sure as one
+    graph.update_node("main_elevator", door_openings=2)
+    assert action.ride_floors() == ({2}, True)
+    graph.update_node("main_elevator", door_openings=3, rides=[[2, 12.1], [3, 7.9]])
+    assert action.ride_floors() == ({1, 3}, False)
+    graph.update_node("main_elevator", rides=[[2, 12.1], [3, 10.0]])  # the cab stood idle
+    assert action.ride_floors() is None
+    graph.update_node("main_elevator", rides=[[3, 7.9]])  # the first ride not seen
+    assert action.ride_floors() is None
+
+
+def test_someone_untracked_in_the_open_doorway_is_not_a_closed_door() -> None:
+    # A rider stands in the open doorway and the tracker has lost them: their body stops
+    # most beams near the door line, but beams past them reach the hall, which no closed
+    # door allows. Taken for closed doors, the stop was judged over with the doors open.
+    runtime, world, kb = scene([person("blocker", -2.77, -0.6)])
+    in_cab(world)
+    blocker = world.people_by_id["blocker"]
+    blocker.x, blocker.y = -2.77, -1.35  # in the doorway, doors open
+    runtime.run(duration=0.5)
+    action = AskFloorAction()
+    runtime.add(action)
+    action.arguments = ("tiago", "main_elevator", "floor_2")
+    action.geometry = ElevatorGeometry.from_graph(runtime.graph, "main_elevator")
+    action.people = lambda: []  # type: ignore[method-assign]
+    assert action.door_view() is not False
+    blocker.x, blocker.y = -5.0, 0.0  # gone: the doorway is seen open
+    runtime.run(duration=0.3)
+    assert action.door_view() is True
+    assert world.elevator is not None
+    world.elevator.door.close()
+    runtime.run(duration=3.0)
+    assert action.door_view() is False
 
 
 def test_enter_elevator_rides_where_it_is_when_riders_stand_in_its_way() -> None:

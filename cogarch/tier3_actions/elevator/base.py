@@ -16,6 +16,28 @@ from cogarch.tier3_actions.symbols import heading_error, robot_pose
 from cogarch.tier4_skills.dialogue.understanding import Reading, understand
 
 
+def floors_in_ride(ride_s: float | None, per_floor: float, cycle: float) -> int | None:
+    """Floors the cab travelled in one ride whose doors stayed shut ``ride_s`` seconds (a
+    door cycle to close, the travel, a cycle to open); None when the time was not seen or
+    fits no whole number of floors (the cab stood idle, the doors were held)."""
+    if ride_s is None:
+        return None
+    travel = float(ride_s) - 2.0 * cycle
+    n = round(travel / per_floor)
+    if n < 1 or abs(travel - n * per_floor) > 0.35 * per_floor:
+        return None
+    return int(n)
+
+
+def floors_after_rides(start: int, rides: list[int], floors: set[int]) -> set[int]:
+    """The floors the cab can be at after rides of ``rides`` floors each (up or down) from
+    ``start``, staying within the building's ``floors``."""
+    possible = {start}
+    for n in rides:
+        possible = {f + d for f in possible for d in (n, -n) if f + d in floors}
+    return possible
+
+
 class DoorwayBlock:
     """The robot's way through the cab's doorway is blocked: since when, and when it last
     asked for room (``enter_elevator`` and ``exit_elevator`` share it).
@@ -260,6 +282,11 @@ class ElevatorAction(ActionComponent):
         beyond = finite[seen] > d + 0.45
         if np.mean(beyond) >= 0.5:
             return True
+        if np.mean(beyond) >= 0.15:
+            # Beams pass through: no closed door lets them. Someone the tracker lost stands
+            # in the open doorway and stops the others near the door line, which looks
+            # like a closed door (a stop judged over while the doors stood open).
+            return None
         # Closed doors stop the beams at the door line; something nearer is in the way.
         return False if np.all(np.abs(finite[seen][~beyond] - d) < 0.35) else None
 
@@ -291,10 +318,15 @@ class ElevatorAction(ActionComponent):
             # The doors opened: a stop. How long they stayed shut (closing seen and opening
             # seen) tells how far the cab travelled (:meth:`ride_floors`).
             closing = seen.get("doors_closing_seen_at")
-            attrs["door_openings"] = int(seen.get("door_openings") or 0) + 1
+            opening = int(seen.get("door_openings") or 0) + 1
+            attrs["door_openings"] = opening
             attrs["last_ride_s"] = self.now - float(closing) \
                 if closing is not None and watched else None
             attrs["doors_closing_seen_at"] = None
+            # Every ride's time, by the opening that ended it: rides chain from the last
+            # stop of known floor over stops whose floor nobody told (ride_floors).
+            rides = [r for r in seen.get("rides") or [] if int(r[0]) > opening - 8]
+            attrs["rides"] = rides + [[opening, attrs["last_ride_s"]]]
         self.graph.update_node(node, **attrs)
 
     def note_floor_here(self, floor: int | None) -> None:
@@ -305,30 +337,38 @@ class ElevatorAction(ActionComponent):
                                [int(node.get("door_openings") or 0), int(floor)])
 
     def ride_floors(self) -> tuple[set[int], bool] | None:
-        """Where the cab can be now, by how long its doors stayed shut since the last stop
-        whose floor the robot knows: ({floors}, the last floor was the boarding floor), or
-        None when it cannot tell (a stop between, a closing or opening not seen, a time
-        that fits no whole number of floors: the cab stood idle, doors held).
+        """Where the cab can be now, by how long its doors stayed shut on each ride since
+        the last stop whose floor the robot knows: ({floors}, the last floor known is the
+        boarding floor and one ride led here), or None when it cannot tell (a closing or
+        opening not seen, a ride whose time fits no whole number of floors: the cab stood
+        idle, doors held).
 
-        The cab's timing (seconds per floor, per door cycle) is what the robot knows of the
-        building, as it knows the map: the elevator node's ``travel_time_per_floor`` and
-        ``door_cycle_time``.
+        Rides chain over stops whose floor nobody told (the robot alone in the cab, or
+        asking for its button while the cab stopped): from floor 0, two floors then two
+        floors again leaves {0} (4 is no floor). The cab's timing (seconds per floor, per
+        door cycle) is what the robot knows of the building, as it knows the map: the
+        elevator node's ``travel_time_per_floor`` and ``door_cycle_time``.
         """
         node = self.graph.node(self.elevator_symbol())
-        known, ride = node.get("floor_known"), node.get("last_ride_s")
+        known = node.get("floor_known")
         per_floor, cycle = node.get("travel_time_per_floor"), node.get("door_cycle_time")
-        if known is None or ride is None or per_floor is None or cycle is None:
+        if known is None or per_floor is None or cycle is None:
             return None
-        if int(known[0]) != int(node.get("door_openings") or 0) - 1:
+        openings = int(node.get("door_openings") or 0)
+        first = int(known[0])
+        rides = {int(r[0]): r[1] for r in node.get("rides") or []}
+        if not rides and node.get("last_ride_s") is not None:
+            rides = {openings: node.get("last_ride_s")}  # one ride noted the old way
+        if openings <= first:
             return None
-        travel = float(ride) - 2.0 * float(cycle)
-        n = round(travel / float(per_floor))
-        if n < 1 or abs(travel - n * float(per_floor)) > 0.35 * float(per_floor):
+        floors_travelled = [floors_in_ride(rides.get(j), float(per_floor), float(cycle))
+                            for j in range(first + 1, openings + 1)]
+        if any(n is None for n in floors_travelled):
             return None
         floors = set(node.get("floors") or [])
-        before = int(known[1])
-        return {f for f in (before + n, before - n) if f in floors}, \
-            node.get("boarded_floor") == before and known[0] == node.get("boarding_opening")
+        possible = floors_after_rides(int(known[1]), floors_travelled, floors)  # type: ignore[arg-type]
+        return possible, len(floors_travelled) == 1 and \
+            node.get("boarded_floor") == int(known[1]) and first == node.get("boarding_opening")
 
     def elevator_note(self, key: str, default: float = -math.inf) -> float:
         value = self.graph.node(self.elevator_symbol()).get(key)
