@@ -355,6 +355,46 @@ def test_someone_untracked_in_the_open_doorway_is_not_a_closed_door() -> None:
     assert action.door_view() is False
 
 
+class _Clocked(AskFloorAction):
+    """An action whose time and laser view of the doors the test sets."""
+
+    t = 0.0
+    view: bool | None = True
+
+    @property
+    def now(self) -> float:  # type: ignore[override]
+        return self.t
+
+    def door_view(self) -> bool | None:
+        return self.view
+
+
+def test_one_scan_that_looks_closed_is_no_closing_of_the_doors() -> None:
+    runtime, world, kb = scene([], doors_open=False)
+    action = _Clocked()
+    runtime.add(action)
+    action.arguments = ("tiago", "main_elevator", "floor_2")
+    node = lambda: runtime.graph.node("main_elevator")  # noqa: E731
+    views = [(0.0, True), (0.1, False), (0.2, True), (0.3, None), (0.4, True)]
+    for t, view in views:  # someone passing the doorway: one scan looks closed
+        action.t, action.view = t, view
+        action.watch_doors()
+        assert not action.doors_closed()
+    assert node()["doors_seen"] == "open" and node().get("doors_closed_seen_at") is None
+    for t in (1.0, 1.3, 1.7):  # the doors close, seen for 0.7 s
+        action.t, action.view = t, False
+        action.watch_doors()
+    assert action.doors_closed()
+    assert node()["doors_closing_seen_at"] == 1.0  # the ride clock dates from the first scan
+    for t in (5.0, 10.9):  # seen shut while the cab rides
+        action.t, action.view = t, False
+        action.watch_doors()
+    for t in (11.0, 11.5, 11.7):  # they open again 10 s later: a stop, a 10 s ride
+        action.t, action.view = t, True
+        action.watch_doors()
+    assert node()["door_openings"] == 1 and node()["last_ride_s"] == pytest.approx(10.0)
+
+
 def test_enter_elevator_rides_where_it_is_when_riders_stand_in_its_way() -> None:
     # Riders standing in the back of the cab, where the robot wanted to ride: once it is
     # in and clear of the doorway, it rides there rather than backing out of the cab.

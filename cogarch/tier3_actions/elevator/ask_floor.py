@@ -164,7 +164,7 @@ class AskFloorAction(ElevatorAction):
     # ------------------------------------------------------------------ deciding
     def tick(self) -> None:
         assert self.geometry is not None
-        if self.door_view() is False:
+        if self.doors_closed():
             self.end_stop(None)
             self.abort("the doors closed before the robot knew which floor this is")
             return

@@ -38,6 +38,10 @@ def floors_after_rides(start: int, rides: list[int], floors: set[int]) -> set[in
     return possible
 
 
+#: Seconds the laser must see the doors' new state before a change counts (watch_doors).
+DOORS_SETTLE = 0.6
+
+
 class DoorwayBlock:
     """The robot's way through the cab's doorway is blocked: since when, and when it last
     asked for room (``enter_elevator`` and ``exit_elevator`` share it).
@@ -299,28 +303,48 @@ class ElevatorAction(ActionComponent):
 
         The riding actions take turns (asking, waiting, asking again) while the cab moves;
         the node is their shared memory of when the doors were last seen closed.
+
+        A change (open to closed, closed to open) counts once the laser has seen it for
+        :data:`DOORS_SETTLE` seconds without a reading of the old state between, and dates
+        from its first reading: someone passing the doorway can make one scan look like
+        closed doors (a stop judged over, a stop taken for a new one), real doors take a
+        whole door cycle to move.
         """
         view = self.door_view()
         if view is None:
             return
         node = self.elevator_symbol()
         seen = self.graph.node(node)
+        state = "open" if view else "closed"
         before, before_at = seen.get("doors_seen"), seen.get("doors_seen_at")
-        watched = before_at is not None and self.now - float(before_at) <= 1.0
-        attrs: dict[str, Any] = {"doors_seen": "open" if view else "closed",
-                                 "doors_seen_at": self.now}
+        if before == state:
+            attrs: dict[str, Any] = {"doors_seen_at": self.now, "doors_change_since": None}
+            if not view:
+                attrs["doors_closed_seen_at"] = self.now
+            self.graph.update_node(node, **attrs)
+            return
+        since = seen.get("doors_change_since")
+        if before is not None:
+            if since is None or seen.get("doors_change_to") != state:
+                self.graph.update_node(node, doors_change_since=self.now, doors_change_to=state)
+                return
+            if self.now - float(since) < DOORS_SETTLE:
+                return
+        changed_at = self.now if since is None else float(since)
+        watched = before_at is not None and changed_at - float(before_at) <= 1.0
+        attrs = {"doors_seen": state, "doors_seen_at": self.now, "doors_change_since": None}
         if not view:
             attrs["doors_closed_seen_at"] = self.now
             if before == "open":
                 # The doors began to close in view: the ride clock starts (None: missed).
-                attrs["doors_closing_seen_at"] = self.now if watched else None
+                attrs["doors_closing_seen_at"] = changed_at if watched else None
         elif before == "closed":
             # The doors opened: a stop. How long they stayed shut (closing seen and opening
             # seen) tells how far the cab travelled (:meth:`ride_floors`).
             closing = seen.get("doors_closing_seen_at")
             opening = int(seen.get("door_openings") or 0) + 1
             attrs["door_openings"] = opening
-            attrs["last_ride_s"] = self.now - float(closing) \
+            attrs["last_ride_s"] = changed_at - float(closing) \
                 if closing is not None and watched else None
             attrs["doors_closing_seen_at"] = None
             # Every ride's time, by the opening that ended it: rides chain from the last
@@ -328,6 +352,14 @@ class ElevatorAction(ActionComponent):
             rides = [r for r in seen.get("rides") or [] if int(r[0]) > opening - 8]
             attrs["rides"] = rides + [[opening, attrs["last_ride_s"]]]
         self.graph.update_node(node, **attrs)
+
+    def doors_closed(self) -> bool:
+        """The doors are closed, as :meth:`watch_doors` settled it and the laser sees now
+        (one scan that looks closed is not enough)."""
+        seen = self.graph.node(self.elevator_symbol())
+        at = seen.get("doors_seen_at")
+        return seen.get("doors_seen") == "closed" and at is not None and \
+            self.now - float(at) <= 0.25
 
     def note_floor_here(self, floor: int | None) -> None:
         """The floor of the cab at this stop (the doors' latest opening), for the ride clock

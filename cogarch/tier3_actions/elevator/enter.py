@@ -123,7 +123,7 @@ class EnterElevatorAction(ElevatorAction):
         in_doorway = self.geometry.inside(x, y) or \
             self.geometry.distance_to_door_line(x, y) <= 0.2
         if self.phase in ("approach", "yield") and self.geometry.inside(x, y) and \
-                self.door_view() is False:
+                self.doors_closed():
             # The doors closed with the robot in the cab: it rides from where it is (backing
             # out now would mean getting out at whatever floor the cab stops at next).
             self.settle()
@@ -132,7 +132,7 @@ class EnterElevatorAction(ElevatorAction):
             for _, px, py in self.people_in_cab():
                 self._riders[(round(px, 1), round(py, 1))] = (px, py)
             self.watch_walkers()
-            if not in_doorway and self.door_view() is False:
+            if not in_doorway and self.doors_closed():
                 stop(self.runtime)
                 # The call was served and is over: the replan asks for the cab again.
                 self.retract("doors_open", self.arguments[1], self.arguments[4])

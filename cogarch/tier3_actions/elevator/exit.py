@@ -89,7 +89,7 @@ class ExitElevatorAction(ElevatorAction):
         assert self.geometry is not None and self.target is not None
         x, y, _ = self.pose()
         out = not self.geometry.inside(x, y, margin=0.35)
-        if not out and self.geometry.inside(x, y) and self.door_view() is False:
+        if not out and self.geometry.inside(x, y) and self.doors_closed():
             stop(self.runtime)
             self._stop_is_over()
             self.abort("the elevator doors closed before the robot got out")
