@@ -335,10 +335,14 @@ def test_someone_untracked_in_the_open_doorway_is_not_a_closed_door() -> None:
     # A rider stands in the open doorway and the tracker has lost them: their body stops
     # most beams near the door line, but beams past them reach the hall, which no closed
     # door allows. Taken for closed doors, the stop was judged over with the doors open.
-    runtime, world, kb = scene([person("blocker", -2.77, -0.6)])
+    runtime, world, kb = scene([person("blocker", -2.77, -0.6), person("second", -4.5, 0.5)])
     in_cab(world)
-    blocker = world.people_by_id["blocker"]
-    blocker.x, blocker.y = -2.77, -1.35  # in the doorway, doors open
+    blocker, second = world.people_by_id["blocker"], world.people_by_id["second"]
+
+    def place(p, x: float, y: float) -> None:  # type: ignore[no-untyped-def]
+        p.x, p.y, p.anchor = x, y, (x, y)
+
+    place(blocker, -2.77, -1.35)  # in the doorway, doors open
     runtime.run(duration=0.5)
     action = AskFloorAction()
     runtime.add(action)
@@ -346,7 +350,14 @@ def test_someone_untracked_in_the_open_doorway_is_not_a_closed_door() -> None:
     action.geometry = ElevatorGeometry.from_graph(runtime.graph, "main_elevator")
     action.people = lambda: []  # type: ignore[method-assign]
     assert action.door_view() is not False
-    blocker.x, blocker.y = -5.0, 0.0  # gone: the doorway is seen open
+    # Two side by side fill the doorway: no beam gets through, all end on their bodies,
+    # a body's radius off the door line: still no closed door.
+    place(blocker, -3.0, -1.35)
+    place(second, -2.54, -1.35)
+    runtime.run(duration=0.3)
+    assert action.door_view() is not False
+    place(second, -5.0, 0.5)
+    place(blocker, -5.0, 0.0)  # gone: the doorway is seen open
     runtime.run(duration=0.3)
     assert action.door_view() is True
     assert world.elevator is not None

@@ -38,6 +38,9 @@ def floors_after_rides(start: int, rides: list[int], floors: set[int]) -> set[in
     return possible
 
 
+#: Metres from the door line within which a beam's end is on the closed doors (door_view).
+DOOR_PANEL = 0.12
+
 #: Seconds the laser must see the doors' new state before a change counts (watch_doors).
 DOORS_SETTLE = 0.6
 
@@ -291,8 +294,15 @@ class ElevatorAction(ActionComponent):
             # in the open doorway and stops the others near the door line, which looks
             # like a closed door (a stop judged over while the doors stood open).
             return None
-        # Closed doors stop the beams at the door line; something nearer is in the way.
-        return False if np.all(np.abs(finite[seen][~beyond] - d) < 0.35) else None
+        # Closed doors stop the beams on the door line (a panel a few cm thick); something
+        # nearer or farther is in the way. (A person standing in the doorway stops them a
+        # body's radius off the line: that is no closed door.)
+        x1, y1, x2, y2 = self.geometry.door
+        length = math.hypot(x2 - x1, y2 - y1) or 1.0
+        off_line = np.abs((ex - x1) * (y2 - y1) - (ey - y1) * (x2 - x1)) / length
+        stopped = seen.copy()
+        stopped[seen] = ~beyond
+        return False if np.all(off_line[stopped] < DOOR_PANEL) else None
 
     def doorway_open(self) -> bool:
         """The laser sees through the doorway (False when closed or when it cannot tell)."""
