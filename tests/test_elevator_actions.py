@@ -200,6 +200,41 @@ def test_ask_press_no_answer_then_asks_again() -> None:
     assert robot_said(runtime)[0] == "I am going to floor 2."
 
 
+def test_ask_press_turns_to_the_floor_when_the_cab_stops_before_anyone_pressed() -> None:
+    # Alone in the cab, nobody to press: someone calls the cab and its doors open on a
+    # floor. This may be the robot's floor: it finds out which (cab_stopped), instead of
+    # asking for the button on while the stop passes; the request is not confirmed.
+    runtime, world, kb = scene([], doors_open=False)
+    in_cab(world)
+    runtime.graph.update_node("main_elevator", robot_entered_at=0.0)
+    action = AskPressAction(answer_timeout=6.0, timeout=20.0)
+    runtime.add(action)
+    action.dispatch(("tiago", "main_elevator", "floor_2"))
+    runtime.activate(action.name, "test-executive")
+    runtime.run(duration=2.0, until=lambda: action.done)
+    assert not action.done  # nobody answered, the doors stay shut: it waits
+    assert world.elevator is not None
+    world.elevator.door.open()
+    runtime.run(duration=8.0, until=lambda: action.done)
+    assert action.feedback.status is ActionStatus.SUCCEEDED, action.feedback.reason
+    assert kb.has_fact("cab_stopped", ("main_elevator",))
+    assert runtime.graph.node("main_elevator")["press_unconfirmed"] is True
+
+
+def test_ask_floor_asks_for_the_button_again_after_an_unconfirmed_request() -> None:
+    # Nobody in the cab and nobody agreed to press: a wrong floor retracts the request, so
+    # the replan asks for the button again (someone boarding may press it).
+    runtime, world, kb = scene([person("outside", -2.77, -0.9, replies="{ask_floor: 'Third floor.'}")])
+    in_cab(world)
+    kb.add_fact(("cab_stopped", "main_elevator"))
+    kb.add_fact(("floor_requested", "main_elevator", "floor_2"))
+    runtime.graph.update_node("main_elevator", press_unconfirmed=True)
+    action = AskFloorAction(answer_timeout=3.0)
+    feedback = run(runtime, action, ("tiago", "main_elevator", "floor_2"))
+    assert feedback.status is ActionStatus.FAILED and "floor 3" in feedback.reason
+    assert not kb.has_fact("floor_requested", ("main_elevator", "floor_2"))
+
+
 # ------------------------------------------------------------------------ doors and ride
 def test_wait_doors_asks_someone_standing_in_the_doorway_to_step_aside() -> None:
     runtime, world, kb = scene([person("blocker", -2.77, -1.05, compliance=1.0)])

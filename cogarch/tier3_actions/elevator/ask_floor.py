@@ -200,9 +200,11 @@ class AskFloorAction(ElevatorAction):
                                "Thank you. ") + f"Mine is floor {self.floor}.")
             self.end_stop(other)
             self.note_floor_here(other)
-            if self.people_in_cab():
+            if self.people_in_cab() or \
+                    self.graph.node(self.elevator_symbol()).get("press_unconfirmed"):
                 # The robot cannot see the buttons: its floor may have been served while it
-                # was not looking, or never pressed. Riders are here to ask again.
+                # was not looking, or never pressed. Riders are here to ask again (and
+                # nobody agreed to press it when the cab stopped while the robot asked).
                 self.retract("floor_requested", self.arguments[1], self.arguments[2])
             self.abort(f"this is floor {other}, not floor {self.floor}" if other is not None
                        else f"this is not floor {self.floor}")

@@ -15,7 +15,9 @@ class AskPressAction(ElevatorAction):
     Asks whoever hears first, then each rider it saw on the way in (nearest first), all
     without turning away from the door, which it keeps watching; when they all refused or
     stayed silent, it looks round for the riders and asks them one after the other until one
-    agrees.
+    agrees. If the cab stops somewhere new meanwhile (doors open), the robot turns to
+    finding out which floor that is (``cab_stopped``; the request noted as not confirmed,
+    so that a wrong floor has it asked for again).
     """
 
     name = "ask_press"
@@ -24,6 +26,8 @@ class AskPressAction(ElevatorAction):
 
     def begin(self) -> None:
         self.floor = floor_number(self.arguments[2])
+        self._open_since: float | None = None
+        self.graph.update_node(self.elevator_symbol(), press_unconfirmed=False)
         self.dialogue.say(f"I am going to floor {self.floor}.")
         self._question_at = -math.inf
         self._broadcasts = 0
@@ -41,8 +45,27 @@ class AskPressAction(ElevatorAction):
                           key=lambda b: (b - yaw) % (2 * math.pi))
         self.search = HelperSearch(self, bearings, lambda p: math.hypot(p[0] - x, p[1] - y))
 
+    def stopped_meanwhile(self) -> bool:
+        """The cab stopped somewhere new, doors open, before anyone agreed to press (riders
+        pressed their own floors, or someone called the cab): True once the doors have
+        been open for half a second at a stop not judged yet."""
+        if not (self.new_stop() and self.doorway_open()):
+            self._open_since = None
+            return False
+        if self._open_since is None:
+            self._open_since = self.now
+        return self.now - self._open_since >= 0.5
+
     def tick(self) -> None:
         text = f"Could you please press the button for floor {self.floor}?"
+        if self.stopped_meanwhile():
+            # This may be the robot's floor: find out which floor it is now (ask_floor, with
+            # whoever is at the door), rather than ask on for the button while the stop
+            # passes. The request is noted as not confirmed: a wrong floor asks again.
+            self.graph.update_node(self.elevator_symbol(), press_unconfirmed=True)
+            self.kb.add_fact(("cab_stopped", self.arguments[1]))
+            self.succeed()
+            return
         for heard, reading in self.new_readings("request"):
             self.search.answered(heard.speaker)
             verdict = self.judge_request(heard, reading, text)

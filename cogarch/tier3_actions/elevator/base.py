@@ -412,6 +412,12 @@ class ElevatorAction(ActionComponent):
         return possible, len(floors_travelled) == 1 and \
             node.get("boarded_floor") == int(known[1]) and first == node.get("boarding_opening")
 
+    def new_stop(self) -> bool:
+        """The doors were seen closed since the robot got in and since the last stop judged
+        (so doors open now mean a stop not judged yet)."""
+        judged = max(self.elevator_note("robot_entered_at"), self.elevator_note("stop_judged_at"))
+        return self.elevator_note("doors_closed_seen_at") > judged
+
     def elevator_note(self, key: str, default: float = -math.inf) -> float:
         value = self.graph.node(self.elevator_symbol()).get(key)
         return default if value is None else float(value)

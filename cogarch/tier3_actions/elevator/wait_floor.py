@@ -21,11 +21,6 @@ class WaitFloorAction(ElevatorAction):
     def begin(self) -> None:
         self._open_since: float | None = None
 
-    def new_stop(self) -> bool:
-        """The doors were seen closed since the robot got in and since the last stop judged."""
-        judged = max(self.elevator_note("robot_entered_at"), self.elevator_note("stop_judged_at"))
-        return self.elevator_note("doors_closed_seen_at") > judged
-
     def tick(self) -> None:
         assert self.geometry is not None
         if not turn_towards(self.runtime, self.geometry.door_centre, tolerance=0.2):
