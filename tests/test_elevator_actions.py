@@ -31,6 +31,7 @@ from cogarch.tier3_actions.elevator import (
     WaitDoorsAction,
     WaitFloorAction,
 )
+from cogarch.tier3_actions.elevator.geometry import ElevatorGeometry
 from cogarch.tier4_skills.dialogue.skill import DialogueSkill
 from cogarch.tier4_skills.people.skill import PeopleDetectorSkill
 
@@ -199,6 +200,41 @@ def test_ask_press_no_answer_then_asks_again() -> None:
     assert robot_said(runtime)[0] == "I am going to floor 2."
 
 
+def test_ask_press_turns_to_the_floor_when_the_cab_stops_before_anyone_pressed() -> None:
+    # Alone in the cab, nobody to press: someone calls the cab and its doors open on a
+    # floor. This may be the robot's floor: it finds out which (cab_stopped), instead of
+    # asking for the button on while the stop passes; the request is not confirmed.
+    runtime, world, kb = scene([], doors_open=False)
+    in_cab(world)
+    runtime.graph.update_node("main_elevator", robot_entered_at=0.0)
+    action = AskPressAction(answer_timeout=6.0, timeout=20.0)
+    runtime.add(action)
+    action.dispatch(("tiago", "main_elevator", "floor_2"))
+    runtime.activate(action.name, "test-executive")
+    runtime.run(duration=2.0, until=lambda: action.done)
+    assert not action.done  # nobody answered, the doors stay shut: it waits
+    assert world.elevator is not None
+    world.elevator.door.open()
+    runtime.run(duration=8.0, until=lambda: action.done)
+    assert action.feedback.status is ActionStatus.SUCCEEDED, action.feedback.reason
+    assert kb.has_fact("cab_stopped", ("main_elevator",))
+    assert runtime.graph.node("main_elevator")["press_unconfirmed"] is True
+
+
+def test_ask_floor_asks_for_the_button_again_after_an_unconfirmed_request() -> None:
+    # Nobody in the cab and nobody agreed to press: a wrong floor retracts the request, so
+    # the replan asks for the button again (someone boarding may press it).
+    runtime, world, kb = scene([person("outside", -2.77, -0.9, replies="{ask_floor: 'Third floor.'}")])
+    in_cab(world)
+    kb.add_fact(("cab_stopped", "main_elevator"))
+    kb.add_fact(("floor_requested", "main_elevator", "floor_2"))
+    runtime.graph.update_node("main_elevator", press_unconfirmed=True)
+    action = AskFloorAction(answer_timeout=3.0)
+    feedback = run(runtime, action, ("tiago", "main_elevator", "floor_2"))
+    assert feedback.status is ActionStatus.FAILED and "floor 3" in feedback.reason
+    assert not kb.has_fact("floor_requested", ("main_elevator", "floor_2"))
+
+
 # ------------------------------------------------------------------------ doors and ride
 def test_wait_doors_asks_someone_standing_in_the_doorway_to_step_aside() -> None:
     runtime, world, kb = scene([person("blocker", -2.77, -1.05, compliance=1.0)])
@@ -305,6 +341,104 @@ def test_ride_floors_counts_the_floors_from_how_long_the_doors_stayed_shut() -> 
     assert action.ride_floors() is None
     graph.update_node("main_elevator", door_openings=3, last_ride_s=None)  # closing not seen
     assert action.ride_floors() is None
+
+
+def test_ride_floors_chain_over_stops_whose_floor_nobody_told() -> None:
+    # Alone in the cab from floor 0: a stop two floors up (nobody said which), then two
+    # floors again: the cab is back at floor 0 (4 is no floor), not "cannot tell".
+    runtime, world, kb = scene([], doors_open=False)
+    in_cab(world)
+    action = AskFloorAction()
+    runtime.add(action)
+    action.arguments = ("tiago", "main_elevator", "floor_2")
+    graph = runtime.graph
+    graph.update_node("main_elevator", travel_time_per_floor=4.0, door_cycle_time=2.0,
+                      boarded_floor=0, boarding_opening=1, floor_known=[1, 0],
+                      door_openings=3, rides=[[2, 12.1], [3, 11.9]])
+    assert action.ride_floors() == ({0}, False)  # two rides: not as sure as one
+    graph.update_node("main_elevator", door_openings=2)
+    assert action.ride_floors() == ({2}, True)
+    graph.update_node("main_elevator", door_openings=3, rides=[[2, 12.1], [3, 7.9]])
+    assert action.ride_floors() == ({1, 3}, False)
+    graph.update_node("main_elevator", rides=[[2, 12.1], [3, 10.0]])  # the cab stood idle
+    assert action.ride_floors() is None
+    graph.update_node("main_elevator", rides=[[3, 7.9]])  # the first ride not seen
+    assert action.ride_floors() is None
+
+
+def test_someone_untracked_in_the_open_doorway_is_not_a_closed_door() -> None:
+    # A rider stands in the open doorway and the tracker has lost them: their body stops
+    # most beams near the door line, but beams past them reach the hall, which no closed
+    # door allows. Taken for closed doors, the stop was judged over with the doors open.
+    runtime, world, kb = scene([person("blocker", -2.77, -0.6), person("second", -4.5, 0.5)])
+    in_cab(world)
+    blocker, second = world.people_by_id["blocker"], world.people_by_id["second"]
+
+    def place(p, x: float, y: float) -> None:  # type: ignore[no-untyped-def]
+        p.x, p.y, p.anchor = x, y, (x, y)
+
+    place(blocker, -2.77, -1.35)  # in the doorway, doors open
+    runtime.run(duration=0.5)
+    action = AskFloorAction()
+    runtime.add(action)
+    action.arguments = ("tiago", "main_elevator", "floor_2")
+    action.geometry = ElevatorGeometry.from_graph(runtime.graph, "main_elevator")
+    action.people = lambda: []  # type: ignore[method-assign]
+    assert action.door_view() is not False
+    # Two side by side fill the doorway: no beam gets through, all end on their bodies,
+    # a body's radius off the door line: still no closed door.
+    place(blocker, -3.0, -1.35)
+    place(second, -2.54, -1.35)
+    runtime.run(duration=0.3)
+    assert action.door_view() is not False
+    place(second, -5.0, 0.5)
+    place(blocker, -5.0, 0.0)  # gone: the doorway is seen open
+    runtime.run(duration=0.3)
+    assert action.door_view() is True
+    assert world.elevator is not None
+    world.elevator.door.close()
+    runtime.run(duration=3.0)
+    assert action.door_view() is False
+
+
+class _Clocked(AskFloorAction):
+    """An action whose time and laser view of the doors the test sets."""
+
+    t = 0.0
+    view: bool | None = True
+
+    @property
+    def now(self) -> float:  # type: ignore[override]
+        return self.t
+
+    def door_view(self) -> bool | None:
+        return self.view
+
+
+def test_one_scan_that_looks_closed_is_no_closing_of_the_doors() -> None:
+    runtime, world, kb = scene([], doors_open=False)
+    action = _Clocked()
+    runtime.add(action)
+    action.arguments = ("tiago", "main_elevator", "floor_2")
+    node = lambda: runtime.graph.node("main_elevator")  # noqa: E731
+    views = [(0.0, True), (0.1, False), (0.2, True), (0.3, None), (0.4, True)]
+    for t, view in views:  # someone passing the doorway: one scan looks closed
+        action.t, action.view = t, view
+        action.watch_doors()
+        assert not action.doors_closed()
+    assert node()["doors_seen"] == "open" and node().get("doors_closed_seen_at") is None
+    for t in (1.0, 1.3, 1.7):  # the doors close, seen for 0.7 s
+        action.t, action.view = t, False
+        action.watch_doors()
+    assert action.doors_closed()
+    assert node()["doors_closing_seen_at"] == 1.0  # the ride clock dates from the first scan
+    for t in (5.0, 10.9):  # seen shut while the cab rides
+        action.t, action.view = t, False
+        action.watch_doors()
+    for t in (11.0, 11.5, 11.7):  # they open again 10 s later: a stop, a 10 s ride
+        action.t, action.view = t, True
+        action.watch_doors()
+    assert node()["door_openings"] == 1 and node()["last_ride_s"] == pytest.approx(10.0)
 
 
 def test_enter_elevator_rides_where_it_is_when_riders_stand_in_its_way() -> None:
