@@ -17,7 +17,10 @@ def test_silenced_credits_skip_the_stack_walk_and_print_when_turned_on(monkeypat
     from cogarch.tier2_planner.up_problem import quiet_environment
 
     env = quiet_environment()
-    engine = next(e for e in ("fast-downward", "enhsp", "pyperplan") if e in env.factory.engines)
+    engine = next((e for e in ("fast-downward", "enhsp", "pyperplan") if e in env.factory.engines),
+                  None)
+    if engine is None:
+        pytest.skip("no unified-planning engine that prints credits is installed (the planners extra)")
     walks = []
     real_stack = inspect.stack
     monkeypatch.setattr(inspect, "stack", lambda *a, **k: walks.append(1) or real_stack(*a, **k))

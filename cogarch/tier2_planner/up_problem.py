@@ -48,9 +48,9 @@ def _skip_silenced_credits(factory: Any) -> None:
     ``credits_stream``; with the stream off that is all the call does. The banner is
     printed as before if someone turns the stream back on.
     """
-    if getattr(factory, "_cogarch_quiet_credits", False):
-        return
-    original = type(factory)._print_credits
+    original = getattr(type(factory), "_print_credits", None)
+    if original is None or getattr(factory, "_cogarch_quiet_credits", False):
+        return  # another unified-planning: leave it as it is (only slower)
 
     def print_credits(all_credits: Any) -> None:
         if factory.environment.credits_stream is not None:
