@@ -21,7 +21,7 @@ from cogarch.sim.world import World
 from cogarch.tier2_planner.executive import Executive
 from cogarch.tier2_planner.fragments import builtin_domain_path, load_domain
 from cogarch.tier2_planner.knowledge_base import KnowledgeBase
-from cogarch.tier3_actions.base import ActionStatus
+from cogarch.tier3_actions.base import ActionFeedback, ActionStatus
 from cogarch.tier3_actions.elevator import (
     AskFloorAction,
     AskPressAction,
@@ -511,3 +511,58 @@ def test_enter_elevator_sees_through_an_empty_doorway_with_its_laser() -> None:
         runtime.activate(action.name, "test-executive")
         runtime.run(duration=0.3)
         assert action.doorway_seen_empty() is empty
+
+
+class _ClockedWait(WaitFloorAction):
+    """wait_floor with the time and the laser's view of the doors set by the test."""
+
+    t = 0.0
+    view: bool | None = None
+
+    @property
+    def now(self) -> float:  # type: ignore[override]
+        return self.t
+
+    def door_view(self) -> bool | None:
+        return self.view
+
+
+def test_wait_floor_counts_a_stop_whose_open_doorway_someone_half_hides() -> None:
+    # Seed 20 of the less helpful world: at the robot's floor the doors stood open 17 s with
+    # a person in the doorway; the laser read open, cannot tell, open, cannot tell... and a
+    # stop that had to be seen open for 0.5 s in a row by every scan never counted.
+    runtime, world, kb = scene([], doors_open=False)
+    in_cab(world, x=-2.77, y=-3.2, yaw=1.57)  # facing the door
+    runtime.run(duration=0.2)
+    action = _ClockedWait()
+    runtime.add(action)
+    action.arguments = ("tiago", "main_elevator", "floor_2")
+    action.geometry = ElevatorGeometry.from_graph(runtime.graph, "main_elevator")
+    action.begin()
+    action.feedback = ActionFeedback(ActionStatus.RUNNING, 0.0)
+    runtime.graph.update_node("main_elevator", robot_entered_at=0.0)
+
+    def tick(t: float, view: bool | None) -> None:
+        action.t, action.view = t, view
+        action.watch_doors()
+        action.tick()
+
+    for i in range(30):  # the doors closed: the cab rides
+        tick(1.0 + 0.1 * i, False)
+    assert not action.done
+    for i in range(40):  # open at a stop, someone in the doorway: every other scan unreadable
+        tick(10.0 + 0.1 * i, True if i % 2 == 0 else None)
+    assert action.feedback.status is ActionStatus.SUCCEEDED
+    # (and a stop is not one scan: open readings between closed ones are no stop)
+    action2 = _ClockedWait("wait_floor_2")
+    runtime.add(action2)
+    action2.arguments = action.arguments
+    action2.geometry = action.geometry
+    action2.begin()
+    action2.feedback = ActionFeedback(ActionStatus.RUNNING, 0.0)
+    runtime.graph.update_node("main_elevator", stop_judged_at=15.0)
+    for i in range(30):
+        action2.t, action2.view = 20.0 + 0.1 * i, False if i % 3 else True
+        action2.watch_doors()
+        action2.tick()
+    assert not action2.done

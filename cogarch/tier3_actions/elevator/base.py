@@ -371,6 +371,20 @@ class ElevatorAction(ActionComponent):
         return seen.get("doors_seen") == "closed" and at is not None and \
             self.now - float(at) <= 0.25
 
+    def doors_open(self, hold: float = 2.0) -> bool:
+        """The doors are open, as :meth:`watch_doors` settled it (seen open for
+        :data:`DOORS_SETTLE` seconds), and last seen so at most ``hold`` seconds ago.
+
+        Scans the laser cannot read (someone standing in the doorway, or between the robot
+        and the door) do not undo a settled opening: taking each of them for "not open"
+        kept a stop with a person in the open doorway from ever counting (seed 20: the
+        doors stood open 17 s at the robot's floor, read open, unreadable, open, ...).
+        """
+        seen = self.graph.node(self.elevator_symbol())
+        at = seen.get("doors_seen_at")
+        return seen.get("doors_seen") == "open" and at is not None and \
+            self.now - float(at) <= hold
+
     def note_floor_here(self, floor: int | None) -> None:
         """The floor of the cab at this stop (the doors' latest opening), for the ride clock
         of the next stop; None: not known."""

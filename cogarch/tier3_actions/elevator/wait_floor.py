@@ -10,7 +10,7 @@ class WaitFloorAction(ElevatorAction):
     """``wait_floor(?r ?e ?f)``: ride until the cab stops somewhere and its doors open.
 
     The doors must have been seen closed (the cab leaving) since the robot got in and since
-    the last stop it judged, then open, so a stop already judged is not taken for a new one.
+    the last stop it judged, then open (the settled view of :meth:`watch_doors`), so a stop already judged is not taken for a new one.
     Every elevator action notes what it sees of the doors on the elevator's graph node.
     """
 
@@ -18,21 +18,13 @@ class WaitFloorAction(ElevatorAction):
     pddl_action = "wait_floor"
     default_timeout = 120.0
 
-    def begin(self) -> None:
-        self._open_since: float | None = None
-
     def tick(self) -> None:
         assert self.geometry is not None
         if not turn_towards(self.runtime, self.geometry.door_centre, tolerance=0.2):
             return
-        if not self.doorway_open():
-            self._open_since = None
-            return
-        if not self.new_stop():
-            return
-        if self._open_since is None:
-            self._open_since = self.now
-        if self.now - self._open_since >= 0.5:
+        # The settled view of the doors (open for DOORS_SETTLE s, see watch_doors), not one
+        # scan: with someone in the open doorway most scans cannot tell.
+        if self.doors_open() and self.new_stop():
             # Somewhere new: what the robot remembers of the old floor's people is stale.
             robots = self.graph.nodes("robot")
             if robots:
