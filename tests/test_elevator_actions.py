@@ -566,3 +566,40 @@ def test_wait_floor_counts_a_stop_whose_open_doorway_someone_half_hides() -> Non
         action2.watch_doors()
         action2.tick()
     assert not action2.done
+
+
+class _ClockedPress(AskPressAction):
+    """ask_press with the time and the laser's view of the doors set by the test."""
+
+    t = 0.0
+    view: bool | None = None
+
+    @property
+    def now(self) -> float:  # type: ignore[override]
+        return self.t
+
+    def door_view(self) -> bool | None:
+        return self.view
+
+
+def test_ask_press_notices_a_stop_whose_open_doorway_someone_half_hides() -> None:
+    # As wait_floor: a stop while the robot asks for its button, a person in the open
+    # doorway, every other scan unreadable. Each unreadable scan restarted a 0.5 s count.
+    runtime, world, kb = scene([], doors_open=False)
+    in_cab(world)
+    runtime.run(duration=0.2)
+    action = _ClockedPress()
+    runtime.add(action)
+    action.arguments = ("tiago", "main_elevator", "floor_2")
+    action.geometry = ElevatorGeometry.from_graph(runtime.graph, "main_elevator")
+    runtime.graph.update_node("main_elevator", robot_entered_at=0.0)
+    for i in range(30):  # the doors shut: riding
+        action.t, action.view = 1.0 + 0.1 * i, False
+        action.watch_doors()
+        assert not action.stopped_meanwhile()
+    noticed = False
+    for i in range(40):
+        action.t, action.view = 10.0 + 0.1 * i, True if i % 2 == 0 else None
+        action.watch_doors()
+        noticed = noticed or action.stopped_meanwhile()
+    assert noticed

@@ -26,7 +26,6 @@ class AskPressAction(ElevatorAction):
 
     def begin(self) -> None:
         self.floor = floor_number(self.arguments[2])
-        self._open_since: float | None = None
         self.graph.update_node(self.elevator_symbol(), press_unconfirmed=False)
         self.dialogue.say(f"I am going to floor {self.floor}.")
         self._question_at = -math.inf
@@ -47,14 +46,10 @@ class AskPressAction(ElevatorAction):
 
     def stopped_meanwhile(self) -> bool:
         """The cab stopped somewhere new, doors open, before anyone agreed to press (riders
-        pressed their own floors, or someone called the cab): True once the doors have
-        been open for half a second at a stop not judged yet."""
-        if not (self.new_stop() and self.doorway_open()):
-            self._open_since = None
-            return False
-        if self._open_since is None:
-            self._open_since = self.now
-        return self.now - self._open_since >= 0.5
+        pressed their own floors, or someone called the cab): True once the doors are
+        settled open (:meth:`doors_open`) at a stop not judged yet. (Not every scan: with
+        someone in the open doorway most cannot tell, and the stop passed unnoticed.)"""
+        return self.doors_open() and self.new_stop()
 
     def tick(self) -> None:
         text = f"Could you please press the button for floor {self.floor}?"
