@@ -31,7 +31,6 @@ with access control (a throw-away CA). Rows:
 from __future__ import annotations
 
 import json
-import statistics
 import subprocess
 import sys
 import tempfile
