@@ -172,7 +172,6 @@ def _mcp(grid: np.ndarray, start, goal) -> tuple[float, float]:
 def _networkx_astar(grid: np.ndarray, start, goal) -> tuple[float, float]:
     import networkx as nx
 
-    started = time.process_time()
     ok = grid < INSCRIBED_INFLATED_OBSTACLE
     cost = 50.0 + 3.0 * grid.astype(np.float64)
     graph = nx.Graph()

@@ -52,7 +52,7 @@ from cogarch.components import Component
 from cogarch.observations import PersonObservation
 from cogarch.robot import LaserScan, Utterance
 from cogarch.ros import conversions as conv
-from cogarch.ros.messages import RosError, TYPES, decode, seconds, string
+from cogarch.ros.messages import RosError, decode, seconds, string
 
 #: Where a mission's people come from on a ROS robot: its camera through the camera people
 #: pipeline, a people node's detections on ``people_observations``, or nowhere.
