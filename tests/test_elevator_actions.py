@@ -401,18 +401,25 @@ def test_someone_untracked_in_the_open_doorway_is_not_a_closed_door() -> None:
     assert action.door_view() is False
 
 
-class _Clocked(AskFloorAction):
-    """An action whose time and laser view of the doors the test sets."""
+class _SetClock:
+    """Mixed into an elevator action: its time and laser view of the doors are what the test
+    sets (``t``, ``view``)."""
 
     t = 0.0
-    view: bool | None = True
+    view: bool | None = None
 
     @property
-    def now(self) -> float:  # type: ignore[override]
+    def now(self) -> float:
         return self.t
 
     def door_view(self) -> bool | None:
         return self.view
+
+
+class _Clocked(_SetClock, AskFloorAction):
+    """ask_floor with the time and the laser's view of the doors set by the test."""
+
+    view: bool | None = True
 
 
 def test_one_scan_that_looks_closed_is_no_closing_of_the_doors() -> None:
@@ -513,18 +520,8 @@ def test_enter_elevator_sees_through_an_empty_doorway_with_its_laser() -> None:
         assert action.doorway_seen_empty() is empty
 
 
-class _ClockedWait(WaitFloorAction):
+class _ClockedWait(_SetClock, WaitFloorAction):
     """wait_floor with the time and the laser's view of the doors set by the test."""
-
-    t = 0.0
-    view: bool | None = None
-
-    @property
-    def now(self) -> float:  # type: ignore[override]
-        return self.t
-
-    def door_view(self) -> bool | None:
-        return self.view
 
 
 def test_wait_floor_counts_a_stop_whose_open_doorway_someone_half_hides() -> None:
