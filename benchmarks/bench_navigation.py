@@ -299,7 +299,8 @@ def _heap_pop(keys: np.ndarray, items: np.ndarray, size: int) -> tuple[int, int]
 @njit(cache=True)
 def _sight(free: np.ndarray, ar: int, ac: int, br: int, bc: int) -> bool:
     """Whether the segment between two cell centres crosses only free cells (the planner's
-    rule: through an exact corner both cells beside it must be free too)."""
+    rule, global_planner._segment_cost: through an exact corner one of the two cells beside
+    it must be free too; it may touch an obstacle's corner, never squeeze between two)."""
     dr, dc = br - ar, bc - ac
     step_r = 1 if dr > 0 else -1
     step_c = 1 if dc > 0 else -1
@@ -319,7 +320,7 @@ def _sight(free: np.ndarray, ar: int, ac: int, br: int, bc: int) -> bool:
             c += step_c
             next_c += delta_c
         else:
-            if not free[r + step_r, c] or not free[r, c + step_c]:
+            if not free[r + step_r, c] and not free[r, c + step_c]:
                 return False
             r += step_r
             c += step_c
