@@ -106,6 +106,39 @@ def test_passengers_let_riders_out_board_press_and_get_out(config):
     assert world.collisions == 0
 
 
+def test_a_rider_asked_for_room_in_a_full_cab_steps_out_and_gets_in_again(config):
+    """Standing between the robot and the doors with no room beside them, a rider asked to
+    make room steps out of the open cab, lets the robot out, and gets in again (before, they
+    could only refuse: the robot asked until it gave up, and the mission ran out of time)."""
+    from dataclasses import replace
+
+    world = World.from_scenario(config.scenario, 0)
+    rider, robot = world.people_by_id["rider"], world.robot
+    rider.dialogue = replace(rider.dialogue, compliance=1.0, response_delay=0.5)
+    robot.teleport(-2.77, -2.9, 1.57, floor=1)      # in the cab at floor 1, facing the doors
+    rider.x, rider.y = rider.anchor = (-2.77, -2.0)  # right in front of it
+    passengers = ElevatorPassengers(world, [Passenger("rider", 3)])
+    Runtime().add(passengers)
+    world.press_elevator(1, "waiting_back")         # the doors open here
+    _step(world, [passengers], 3.0)
+    assert world.elevator.door_open_on(1)
+    world.say("Please, let me exit.")
+    _step(world, [passengers], 0.5)
+    world.say("Excuse me, could you make room, please? I need to get out.", to="rider")
+    _step(world, [passengers], 4.0)
+    assert "Sure, go ahead." in [u.text for u in world.transcript if u.speaker == "rider"]
+    assert not world.elevator.inside(rider.x, rider.y)            # out of the cab
+    cx, _ = world.elevator.door.centre
+    assert abs(rider.x - cx) > 0.5 + rider.radius                 # beside the doorway
+    assert ("rider", "stepped out to make room") in [(w, t) for _, w, t in passengers.log]
+    _step(world, [passengers], 3.0)
+    assert passengers.passengers["rider"].state == "waiting"      # the robot is still in
+    robot.teleport(-0.5, 0.5)                                     # the robot got out
+    _step(world, [passengers], 8.0)
+    assert passengers.passengers["rider"].state == "riding"
+    assert world.elevator.inside(rider.x, rider.y)
+
+
 def test_fault_doors_stay_closed_once(config):
     world = World.from_scenario(config.scenario, 0)
     faults = ElevatorFaults(world, ("doors_stay_closed",))

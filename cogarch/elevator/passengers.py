@@ -221,7 +221,12 @@ class ElevatorPassengers(Component):
                                             spot])
                         self._note(p, "boarding")
             elif p.state == "boarding":
-                if inside and person.behaviour == "static":
+                if not inside and person.behaviour == "static" and open_floor == person.floor:
+                    # Asked to make room on their way in, they stepped aside: they wait to
+                    # board again (after the robot, when it is getting out).
+                    p.state, p.spot = "waiting", None
+                    self._note(p, "stepped aside")
+                elif inside and person.behaviour == "static":
                     p.state = "riding"
                     self._note(p, "riding")
                     if not p.pressed:
@@ -234,7 +239,12 @@ class ElevatorPassengers(Component):
                     person.behaviour, person.anchor = "static", (person.x, person.y)
                     self._note(p, "missed the cab")
             elif p.state == "riding":
-                if open_floor != p.destination or person.floor != p.destination:
+                if not inside and open_floor == person.floor and person.floor != p.destination:
+                    # Asked to make room in a full cab, they stepped out of it: they get in
+                    # again once whoever is getting out is out (their button stays pressed).
+                    p.state, p.spot = "waiting", None
+                    self._note(p, "stepped out to make room")
+                elif open_floor != p.destination or person.floor != p.destination:
                     p.ready_at = None
                 else:
                     if p.ready_at is None:

@@ -53,13 +53,18 @@ def ground_truth(world: Any, behaviour: Any, config: Any) -> dict[str, Any]:
     target = int(DataHub.load(config.shop_list).target_floor())
     end = world.waypoints.get("wp_end")
     at_end = end is not None and math.hypot(robot.x - end[0], robot.y - end[1]) <= 0.5
-    passengers = behaviour.components["elevator_passengers"].passengers.values()
+    riders = behaviour.components["elevator_passengers"]
+    passengers = riders.passengers.values()
     return {
         "floor": int(robot.floor),
         "target_floor": target,
         "end_reached": bool(at_end and robot.floor == target),
         "passengers": [{"id": p.id, "destination": p.destination, "state": p.state}
                        for p in passengers],
+        # Where everybody ended and what the passengers did when: a failed served run's
+        # story (who stood where when the robot could not get out) without a recording.
+        "people": {q.id: [round(q.x, 3), round(q.y, 3), int(q.floor)] for q in world.people},
+        "passenger_log": [f"{t:.2f} {who}: {what}" for t, who, what in riders.log],
         "transcript": [f"{u.stamp:.2f} {u.speaker}: {u.text}" for u in world.transcript],
     }
 

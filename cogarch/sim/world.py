@@ -452,7 +452,8 @@ class World:
             person.yaw = math.atan2(self.robot.y - person.y, self.robot.x - person.x)
 
     def step_aside_spot(self, person: SimPerson, distance: float = 0.8) -> tuple[float, float] | None:
-        """A free spot ``distance`` from the person, away from the robot or to either side."""
+        """A free spot ``distance`` from the person, away from the robot or to either side;
+        for someone in a cab with no such spot in it, a step out of the open doors."""
         robot = self.robot
         plan = self.plan(person.floor)
         away = math.atan2(person.y - robot.y, person.x - robot.x)
@@ -468,6 +469,36 @@ class World:
             if inside_cab and self.elevator is not None and not self.elevator.inside(x, y):
                 continue
             return (x, y)
+        if inside_cab:
+            return self._step_out_of_cab_spot(person)
+        return None
+
+    def _step_out_of_cab_spot(self, person: SimPerson) -> tuple[float, float] | None:
+        """Where someone in a cab too full to step aside in goes to let the robot out: out
+        of the open doors, a step to one side of the doorway (the side nearer them first),
+        as people in a lift do; None while the doors are shut on their floor."""
+        cab = self.elevator
+        if cab is None or not cab.door_open_on(person.floor):
+            return None
+        robot, plan = self.robot, self.plan(person.floor)
+        x1, y1, x2, y2 = cab.door.segment
+        cx, cy = 0.5 * (x1 + x2), 0.5 * (y1 + y2)
+        half = 0.5 * math.hypot(x2 - x1, y2 - y1)
+        tx, ty = (x2 - x1) / (2 * half or 1.0), (y2 - y1) / (2 * half or 1.0)
+        nx, ny = -ty, tx  # the door's normal, turned to point out of the cab
+        xmin, ymin, xmax, ymax = cab.cab
+        if nx * (cx - 0.5 * (xmin + xmax)) + ny * (cy - 0.5 * (ymin + ymax)) < 0:
+            nx, ny = -nx, -ny
+        side = 1.0 if (person.x - cx) * tx + (person.y - cy) * ty >= 0 else -1.0
+        for s in (side, -side):
+            for out in (0.6, 1.0):
+                x = cx + out * nx + s * (half + person.radius + 0.2) * tx
+                y = cy + out * ny + s * (half + person.radius + 0.2) * ty
+                if plan.clearance_at(x, y) < person.radius + 0.05:
+                    continue
+                if math.hypot(x - robot.x, y - robot.y) < robot.radius + person.radius + 0.3:
+                    continue
+                return (x, y)
         return None
 
     def move_person_to(self, person_id: str, spot: tuple[float, float]) -> None:
