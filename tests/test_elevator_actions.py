@@ -565,6 +565,42 @@ def test_wait_floor_counts_a_stop_whose_open_doorway_someone_half_hides() -> Non
     assert not action2.done
 
 
+def test_wait_floor_counts_a_stop_after_the_doors_were_out_of_sight_for_a_whole_ride() -> None:
+    # Seed 45 of the less helpful world: a rider stood between the robot and the doors;
+    # the laser could not tell while the cab closed, rode a floor and opened, then read
+    # open again, the same as before: no closing seen, so no stop, twice, at its floor too.
+    runtime, world, kb = scene([], doors_open=False)
+    in_cab(world, x=-2.77, y=-3.2, yaw=1.57)
+    runtime.graph.update_node("main_elevator", travel_time_per_floor=4.0, door_cycle_time=2.0)
+    action = _ClockedWait()
+    runtime.add(action)
+    action.arguments = ("tiago", "main_elevator", "floor_2")
+    action.geometry = ElevatorGeometry.from_graph(runtime.graph, "main_elevator")
+    assert action.shortest_ride() == 8.0
+    action.begin()
+    action.feedback = ActionFeedback(ActionStatus.RUNNING, 0.0)
+    runtime.graph.update_node("main_elevator", robot_entered_at=0.0, doors_seen="open",
+                              doors_seen_at=1.0, stop_judged_at=1.0)
+
+    def tick(t: float, view: bool | None) -> None:
+        action.t, action.view = t, view
+        action.watch_doors()
+        action.tick()
+
+    for i in range(40):  # someone in the way for 4 s, then open again: too short for a ride
+        tick(2.0 + 0.1 * i, None)
+    for i in range(10):
+        tick(6.0 + 0.1 * i, True)
+    assert not action.done
+    for i in range(100):  # out of sight for 10 s, then open: the cab went somewhere
+        tick(8.0 + 0.1 * i, None)
+    for i in range(10):
+        tick(18.0 + 0.1 * i, True)
+    assert action.feedback.status is ActionStatus.SUCCEEDED
+    node = runtime.graph.node("main_elevator")
+    assert node["door_openings"] == 1 and node["last_ride_s"] is None  # its time unknown
+
+
 class _ClockedPress(AskPressAction):
     """ask_press with the time and the laser's view of the doors set by the test."""
 

@@ -106,17 +106,20 @@ def test_passengers_let_riders_out_board_press_and_get_out(config):
     assert world.collisions == 0
 
 
-def test_a_rider_asked_for_room_in_a_full_cab_steps_out_and_gets_in_again(config):
+@pytest.mark.parametrize("stands", [(-2.77, -2.0), (-2.2, -1.6)],
+                         ids=["in front of the robot", "in front of the door frame"])
+def test_a_rider_asked_for_room_in_a_full_cab_steps_out_and_gets_in_again(config, stands):
     """Standing between the robot and the doors with no room beside them, a rider asked to
     make room steps out of the open cab, lets the robot out, and gets in again (before, they
-    could only refuse: the robot asked until it gave up, and the mission ran out of time)."""
+    could only refuse: the robot asked until it gave up, and the mission ran out of time).
+    From beside the doorway they go round the door frame, not into it."""
     from dataclasses import replace
 
     world = World.from_scenario(config.scenario, 0)
     rider, robot = world.people_by_id["rider"], world.robot
     rider.dialogue = replace(rider.dialogue, compliance=1.0, response_delay=0.5)
     robot.teleport(-2.77, -2.9, 1.57, floor=1)      # in the cab at floor 1, facing the doors
-    rider.x, rider.y = rider.anchor = (-2.77, -2.0)  # right in front of it
+    rider.x, rider.y = rider.anchor = stands
     passengers = ElevatorPassengers(world, [Passenger("rider", 3)])
     Runtime().add(passengers)
     world.press_elevator(1, "waiting_back")         # the doors open here
@@ -137,6 +140,51 @@ def test_a_rider_asked_for_room_in_a_full_cab_steps_out_and_gets_in_again(config
     _step(world, [passengers], 8.0)
     assert passengers.passengers["rider"].state == "riding"
     assert world.elevator.inside(rider.x, rider.y)
+
+
+def test_someone_who_stepped_aside_for_the_robot_on_the_way_in_lets_it_in_first(config):
+    """Asked to make room on their way into the cab, a passenger steps aside and lets the
+    robot in first (they used to walk straight back into its way, until the doors closed
+    on it), then gets in after it."""
+    from dataclasses import replace
+
+    world = World.from_scenario(config.scenario, 0)
+    person, robot = world.people_by_id["waiting_left"], world.robot
+    person.dialogue = replace(person.dialogue, compliance=1.0, response_delay=0.5)
+    robot.teleport(-2.77, -0.3, -1.57)             # in the hall, facing the doors
+    passengers = ElevatorPassengers(world, [Passenger("waiting_left", 3)])
+    Runtime().add(passengers)
+    world.press_elevator(0, "waiting_back")         # the cab comes down from floor 1
+    for _ in range(400):
+        _step(world, [passengers], 0.1)
+        if passengers.passengers["waiting_left"].state == "boarding":
+            break
+    world.say("Excuse me, could you make room for me, please?", to="waiting_left")
+    _step(world, [passengers], 2.0)
+    log = [what for _, who, what in passengers.log if who == "waiting_left"]
+    assert log == ["boarding", "stepped aside"], log
+    _step(world, [passengers], 4.0)                 # the robot has not got in yet
+    assert passengers.passengers["waiting_left"].state == "waiting"
+    robot.teleport(-3.3, -3.4, 1.57)                # now it is in
+    _step(world, [passengers], 8.0)
+    assert passengers.passengers["waiting_left"].state == "riding"
+
+
+def test_a_passenger_the_doors_closed_on_rides_on_and_gets_out_at_their_floor(config):
+    """Someone on their way out when the cab leaves rides on and gets out when it is back at
+    their floor (they used to stay "leaving" in the cab for good, in everybody's way)."""
+    world = World.from_scenario(config.scenario, 0)
+    passengers = ElevatorPassengers(world, [Passenger("rider", 0)])
+    Runtime().add(passengers)
+    rider_trip = passengers.passengers["rider"]
+    rider_trip.state, rider_trip.pressed = "leaving", True  # as if the doors had shut on them
+    world.press_elevator(0, "waiting_back")           # the cab leaves floor 1 for floor 0
+    _step(world, [passengers], 30.0)
+    log = [what for _, who, what in passengers.log if who == "rider"]
+    assert log[:2] == ["carried on", "pressed 0"], log      # their stop is over: again
+    assert log[2:4] == ["getting out", "arrived"], log
+    rider = world.people_by_id["rider"]
+    assert rider.floor == 0 and not world.elevator.inside(rider.x, rider.y)
 
 
 def test_fault_doors_stay_closed_once(config):

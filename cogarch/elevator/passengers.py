@@ -18,6 +18,9 @@ from cogarch.components import Component
 from cogarch.sim.elevator import Elevator
 from cogarch.sim.people import SimPerson
 
+#: Seconds someone who stepped aside for the robot on their way in lets it go first.
+LET_IN_PATIENCE = 8.0
+
 #: What a passenger is doing.
 PASSENGER_STATES = ("waiting", "boarding", "riding", "leaving", "arrived")
 
@@ -36,6 +39,8 @@ class Passenger:
         pressed: whether they pressed their destination button.
         exit_delay: seconds they take, once the doors open at their floor, before they
             step out (someone finishing a conversation, looking up from their phone).
+        stood_aside_at: when they last stepped aside on their way in for the robot, who
+            then goes first.
     """
 
     id: str
@@ -45,6 +50,7 @@ class Passenger:
     pressed: bool = False
     exit_delay: float = 0.0
     ready_at: float | None = None
+    stood_aside_at: float | None = None
 
 
 @dataclass(frozen=True)
@@ -169,19 +175,35 @@ class ElevatorPassengers(Component):
                   if u.speaker == "robot" and world.time - u.stamp < 30.0]
         return any(re.search(r"\blet me (out|exit)\b", u.text.lower()) for u in recent)
 
-    def _free_spot(self, candidates: tuple[Point, ...], floor: int) -> Point | None:
-        """The candidate farthest from everyone (people and robot) on ``floor``."""
+    def _letting_robot_in(self, passenger: Passenger) -> bool:
+        """They stepped aside for the robot on their way in: it goes first, until it is in
+        the cab, says "after you" (it yields), or LET_IN_PATIENCE seconds have passed."""
         world = self.world
-        taken = [(q.x, q.y) for q in world.people if q.floor == floor]
-        taken += [p.spot for p in self.passengers.values()
+        since = passenger.stood_aside_at
+        if since is None or world.time - since >= LET_IN_PATIENCE:
+            return False
+        if world.elevator.inside(world.robot.x, world.robot.y):
+            return False
+        return not any(u.speaker == "robot" and u.stamp >= since and "after you" in u.text.lower()
+                       for u in world.conversation.transcript[-12:])
+
+    def _free_spot(self, candidates: tuple[Point, ...], floor: int) -> Point | None:
+        """The candidate with the most room to everyone (people and robot) on ``floor``:
+        0.55 m between two people's centres, and a hand's breadth (0.15 m) between a body
+        and the robot's (0.55 m from its centre had people stand touching it)."""
+        world = self.world
+        taken = [(q.x, q.y, 0.55) for q in world.people if q.floor == floor]
+        taken += [(p.spot[0], p.spot[1], 0.55) for p in self.passengers.values()
                   if p.spot is not None and p.state in ("boarding", "riding")]
-        if world.robot.floor == floor:
-            taken.append((world.robot.x, world.robot.y))
-        best, best_d = None, 0.55
+        robot = world.robot
+        if robot.floor == floor:
+            taken.append((robot.x, robot.y, robot.radius + 0.25 + 0.15))
+        best, best_room = None, 0.0
         for c in candidates:
-            d = min((math.hypot(c[0] - x, c[1] - y) for x, y in taken), default=math.inf)
-            if d > best_d:
-                best, best_d = c, d
+            room = min((math.hypot(c[0] - x, c[1] - y) - need for x, y, need in taken),
+                       default=math.inf)
+            if room > best_room:
+                best, best_room = c, room
         return best
 
     # ----------------------------------------------------------------------------- acting
@@ -212,7 +234,8 @@ class ElevatorPassengers(Component):
             if p.state == "waiting":
                 if (open_floor == person.floor and p.destination != open_floor
                         and not self._getting_out_at(open_floor)
-                        and not self._robot_getting_out(open_floor)):
+                        and not self._robot_getting_out(open_floor)
+                        and not self._letting_robot_in(p)):
                     spot = self._free_spot(self.geometry.spots, open_floor)
                     if spot is not None:
                         p.spot = spot
@@ -222,9 +245,9 @@ class ElevatorPassengers(Component):
                         self._note(p, "boarding")
             elif p.state == "boarding":
                 if not inside and person.behaviour == "static" and open_floor == person.floor:
-                    # Asked to make room on their way in, they stepped aside: they wait to
-                    # board again (after the robot, when it is getting out).
-                    p.state, p.spot = "waiting", None
+                    # Asked to make room on their way in, they stepped aside: they board
+                    # again after the robot (getting in, or out).
+                    p.state, p.spot, p.stood_aside_at = "waiting", None, world.time
                     self._note(p, "stepped aside")
                 elif inside and person.behaviour == "static":
                     p.state = "riding"
@@ -261,3 +284,20 @@ class ElevatorPassengers(Component):
                 if not inside and person.behaviour == "static":
                     p.state = "arrived"
                     self._note(p, "arrived")
+                elif inside and open_floor != person.floor:
+                    # The doors closed before they were out: they ride on, press their floor
+                    # again (its stop is over) and get out when the cab is back there (they
+                    # had stayed "leaving" for good).
+                    p.state, p.spot, p.ready_at = "riding", (person.x, person.y), None
+                    p.pressed = False
+                    person.behaviour, person.anchor = "static", (person.x, person.y)
+                    self._note(p, "carried on")
+                elif inside and person.behaviour == "static" and \
+                        not self._robot_getting_out(person.floor):
+                    # They stepped aside on their way out (asked to make room) and the robot
+                    # is not getting out here: on they go.
+                    spot = self._free_spot(self.geometry.hall_spots, person.floor) \
+                        or self.geometry.door_outside
+                    self._walk(person, [self.geometry.door_inside, self.geometry.door_outside,
+                                        spot])
+                    self._note(p, "getting out again")

@@ -473,6 +473,21 @@ class World:
             return self._step_out_of_cab_spot(person)
         return None
 
+    def _door_frame(self) -> tuple[float, float, float, float, float, float, float]:
+        """The cab doorway's centre (cx, cy), unit tangent (tx, ty), unit normal pointing out
+        of the cab (nx, ny) and half width."""
+        cab = self.elevator
+        assert cab is not None
+        x1, y1, x2, y2 = cab.door.segment
+        cx, cy = 0.5 * (x1 + x2), 0.5 * (y1 + y2)
+        half = 0.5 * math.hypot(x2 - x1, y2 - y1)
+        tx, ty = (x2 - x1) / (2 * half or 1.0), (y2 - y1) / (2 * half or 1.0)
+        nx, ny = -ty, tx  # the door's normal, turned below to point out of the cab
+        xmin, ymin, xmax, ymax = cab.cab
+        if nx * (cx - 0.5 * (xmin + xmax)) + ny * (cy - 0.5 * (ymin + ymax)) < 0:
+            nx, ny = -nx, -ny
+        return cx, cy, tx, ty, nx, ny, half
+
     def _step_out_of_cab_spot(self, person: SimPerson) -> tuple[float, float] | None:
         """Where someone in a cab too full to step aside in goes to let the robot out: out
         of the open doors, a step to one side of the doorway (the side nearer them first),
@@ -481,14 +496,7 @@ class World:
         if cab is None or not cab.door_open_on(person.floor):
             return None
         robot, plan = self.robot, self.plan(person.floor)
-        x1, y1, x2, y2 = cab.door.segment
-        cx, cy = 0.5 * (x1 + x2), 0.5 * (y1 + y2)
-        half = 0.5 * math.hypot(x2 - x1, y2 - y1)
-        tx, ty = (x2 - x1) / (2 * half or 1.0), (y2 - y1) / (2 * half or 1.0)
-        nx, ny = -ty, tx  # the door's normal, turned to point out of the cab
-        xmin, ymin, xmax, ymax = cab.cab
-        if nx * (cx - 0.5 * (xmin + xmax)) + ny * (cy - 0.5 * (ymin + ymax)) < 0:
-            nx, ny = -nx, -ny
+        cx, cy, tx, ty, nx, ny, half = self._door_frame()
         side = 1.0 if (person.x - cx) * tx + (person.y - cy) * ty >= 0 else -1.0
         for s in (side, -side):
             for out in (0.6, 1.0):
@@ -502,8 +510,22 @@ class World:
         return None
 
     def move_person_to(self, person_id: str, spot: tuple[float, float]) -> None:
-        """Make a person walk to ``spot`` and stand there."""
+        """Make a person walk to ``spot`` and stand there; from inside the cab to a spot
+        outside it, through the doorway (straight at it, they would walk into the door
+        frame and stay there, pinned in the doorway)."""
         person = self.people_by_id[person_id]
+        cab = self.elevator
+        if cab is not None and cab.inside(person.x, person.y) and not cab.inside(*spot):
+            cx, cy, tx, ty, nx, ny, half = self._door_frame()
+            lane = max(person.radius + 0.05 - half, min(half - person.radius - 0.05,
+                       (person.x - cx) * tx + (person.y - cy) * ty))
+            depth = (person.x - cx) * nx + (person.y - cy) * ny
+            route = [(cx + lane * tx + d * nx, cy + lane * ty + d * ny)
+                     for d in ((-0.35, 0.35) if depth < -0.35 else (0.35,))]
+            person.behaviour, person.waypoints = "walk", [*route, spot]
+            person.waypoint_index, person.loop = 0, False
+            person.wait = person.wait_until = 0.0
+            return
         person.behaviour = "static"
         person.anchor = spot
 

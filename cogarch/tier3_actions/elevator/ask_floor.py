@@ -29,8 +29,10 @@ class AskFloorAction(ElevatorAction):
     confirming question to the same person ("Did you say the second floor?"); an answer
     that names no floor ("No idea") moves on to the next person.
 
-    A wrong floor retracts ``cab_stopped`` (this stop is judged) and fails, so the executive
-    replans to wait for the next stop, and the floor of this stop is ruled out at the next.
+    A wrong floor retracts ``cab_stopped`` (this stop is judged) and ``floor_requested`` (the
+    robot's floor may have been served unseen) and fails, so the executive replans to ask for
+    the button again and wait for the next stop, and the floor of this stop is ruled out at
+    the next.
     Doors that close before the robot decided end the stop the same way.
 
     Args:
@@ -200,12 +202,12 @@ class AskFloorAction(ElevatorAction):
                                "Thank you. ") + f"Mine is floor {self.floor}.")
             self.end_stop(other)
             self.note_floor_here(other)
-            if self.people_in_cab() or \
-                    self.graph.node(self.elevator_symbol()).get("press_unconfirmed"):
-                # The robot cannot see the buttons: its floor may have been served while it
-                # was not looking, or never pressed. Riders are here to ask again (and
-                # nobody agreed to press it when the cab stopped while the robot asked).
-                self.retract("floor_requested", self.arguments[1], self.arguments[2])
+            # The robot cannot see the buttons: its floor may have been served while it was
+            # not looking (a wrong answer at its stop), or never pressed (nobody agreed when
+            # the cab stopped while the robot asked). It asks again: riders, or whoever is
+            # at the open doors when it rides alone (waiting for a served floor, alone in
+            # an idle cab, it waited until the time ran out).
+            self.retract("floor_requested", self.arguments[1], self.arguments[2])
             self.abort(f"this is floor {other}, not floor {self.floor}" if other is not None
                        else f"this is not floor {self.floor}")
             return True

@@ -318,13 +318,30 @@ class ElevatorAction(ActionComponent):
         :data:`DOORS_SETTLE` seconds without a reading of the old state between, and dates
         from its first reading: someone passing the doorway can make one scan look like
         closed doors (a stop judged over, a stop taken for a new one), real doors take a
-        whole door cycle to move.
+        whole door cycle to move. Doors out of sight for longer than the shortest ride
+        (:meth:`shortest_ride`) and open again count as closed meanwhile, their ride's time
+        unknown.
         """
         view = self.door_view()
-        if view is None:
-            return
         node = self.elevator_symbol()
         seen = self.graph.node(node)
+        blind_since = seen.get("doors_unread_since")
+        if view is None:
+            if blind_since is None:
+                self.graph.update_node(node, doors_unread_since=self.now)
+            return
+        if blind_since is not None:
+            self.graph.update_node(node, doors_unread_since=None)
+            if view and seen.get("doors_seen") == "open" and \
+                    self.now - float(blind_since) >= self.shortest_ride():
+                # Out of sight (a rider between the robot and the doors) for longer than
+                # the cab takes to close, go one floor and open, and open now: it went
+                # somewhere meanwhile. A closing not seen (its ride's time unknown), so
+                # that this opening is a stop; missed, the robot rode on past its floor.
+                self.graph.update_node(node, doors_seen="closed", doors_seen_at=blind_since,
+                                       doors_closed_seen_at=blind_since,
+                                       doors_closing_seen_at=None, doors_change_since=None)
+                seen = self.graph.node(node)
         state = "open" if view else "closed"
         before, before_at = seen.get("doors_seen"), seen.get("doors_seen_at")
         if before == state:
@@ -362,6 +379,15 @@ class ElevatorAction(ActionComponent):
             rides = [r for r in seen.get("rides") or [] if int(r[0]) > opening - 8]
             attrs["rides"] = rides + [[opening, attrs["last_ride_s"]]]
         self.graph.update_node(node, **attrs)
+
+    def shortest_ride(self) -> float:
+        """Seconds the doors stay shut on the shortest ride: closing, one floor, opening
+        (the elevator node's timing; 8 s when it has none)."""
+        node = self.graph.node(self.elevator_symbol())
+        per_floor, cycle = node.get("travel_time_per_floor"), node.get("door_cycle_time")
+        if per_floor is None or cycle is None:
+            return 8.0
+        return float(per_floor) + 2.0 * float(cycle)
 
     def doors_closed(self) -> bool:
         """The doors are closed, as :meth:`watch_doors` settled it and the laser sees now
