@@ -221,14 +221,18 @@ def test_ask_press_turns_to_the_floor_when_the_cab_stops_before_anyone_pressed()
     assert runtime.graph.node("main_elevator")["press_unconfirmed"] is True
 
 
-def test_ask_floor_asks_for_the_button_again_after_an_unconfirmed_request() -> None:
-    # Nobody in the cab and nobody agreed to press: a wrong floor retracts the request, so
-    # the replan asks for the button again (someone boarding may press it).
+@pytest.mark.parametrize("unconfirmed", [True, False],
+                         ids=["nobody agreed to press", "someone had pressed"])
+def test_ask_floor_asks_for_the_button_again_after_a_wrong_floor_when_alone(unconfirmed) -> None:
+    # Nobody in the cab: a wrong floor retracts the request, so the replan asks for the
+    # button again (someone at the doors may press it). Also when someone had pressed it:
+    # a wrong answer at its stop may have let the robot ride past its floor, served, and it
+    # then waited alone in an idle cab until the time ran out (less helpful world, seed 11).
     runtime, world, kb = scene([person("outside", -2.77, -0.9, replies="{ask_floor: 'Third floor.'}")])
     in_cab(world)
     kb.add_fact(("cab_stopped", "main_elevator"))
     kb.add_fact(("floor_requested", "main_elevator", "floor_2"))
-    runtime.graph.update_node("main_elevator", press_unconfirmed=True)
+    runtime.graph.update_node("main_elevator", press_unconfirmed=unconfirmed)
     action = AskFloorAction(answer_timeout=3.0)
     feedback = run(runtime, action, ("tiago", "main_elevator", "floor_2"))
     assert feedback.status is ActionStatus.FAILED and "floor 3" in feedback.reason

@@ -170,6 +170,19 @@ def test_someone_who_stepped_aside_for_the_robot_on_the_way_in_lets_it_in_first(
     assert passengers.passengers["waiting_left"].state == "riding"
 
 
+def test_nobody_picks_a_cab_spot_touching_the_robot(config):
+    """A spot 0.6 m from the robot's centre leaves 0.08 m between two bodies: taken, people
+    stood touching it (0.55 m from its centre was enough before)."""
+    world = World.from_scenario(config.scenario, 0)
+    passengers = ElevatorPassengers(world, [Passenger("rider", 0)])
+    spot = passengers.geometry.spots[0]
+    world.robot.teleport(spot[0] - 0.6, spot[1], floor=0)
+    world.people_by_id["rider"].floor = 3  # nobody else on floor 0's cab spots
+    assert passengers._free_spot((spot,), 0) is None
+    world.robot.teleport(spot[0] - 0.8, spot[1])
+    assert passengers._free_spot((spot,), 0) == spot
+
+
 def test_a_passenger_the_doors_closed_on_rides_on_and_gets_out_at_their_floor(config):
     """Someone on their way out when the cab leaves rides on and gets out when it is back at
     their floor (they used to stay "leaving" in the cab for good, in everybody's way)."""
