@@ -8,3 +8,9 @@ local_costmap:
 controller_server:
   FollowPath:
     max_vel_x: 0.5              # m/s: five minutes for the whole challenge
+behavior_server:
+  walker_yield:
+    max_wait: 4.0               # s per walker and goal (default 15): people walking by in the
+                                # lift hall are mostly boarding the cab; standing 13 s for one
+                                # of them, the robot missed the cab (less helpful world,
+                                # seeds 3, 13, 43, 62)
