@@ -479,7 +479,7 @@ class World:
         cab = self.elevator
         assert cab is not None
         x1, y1, x2, y2 = cab.door.segment
-        cx, cy = 0.5 * (x1 + x2), 0.5 * (y1 + y2)
+        cx, cy = cab.door.centre
         half = 0.5 * math.hypot(x2 - x1, y2 - y1)
         tx, ty = (x2 - x1) / (2 * half or 1.0), (y2 - y1) / (2 * half or 1.0)
         nx, ny = -ty, tx  # the door's normal, turned below to point out of the cab

@@ -331,17 +331,18 @@ class ElevatorAction(ActionComponent):
                 self.graph.update_node(node, doors_unread_since=self.now)
             return
         if blind_since is not None:
-            self.graph.update_node(node, doors_unread_since=None)
+            sight: dict[str, Any] = {"doors_unread_since": None}
             if view and seen.get("doors_seen") == "open" and \
                     self.now - float(blind_since) >= self.shortest_ride():
                 # Out of sight (a rider between the robot and the doors) for longer than
                 # the cab takes to close, go one floor and open, and open now: it went
                 # somewhere meanwhile. A closing not seen (its ride's time unknown), so
                 # that this opening is a stop; missed, the robot rode on past its floor.
-                self.graph.update_node(node, doors_seen="closed", doors_seen_at=blind_since,
-                                       doors_closed_seen_at=blind_since,
-                                       doors_closing_seen_at=None, doors_change_since=None)
-                seen = self.graph.node(node)
+                sight.update(doors_seen="closed", doors_seen_at=blind_since,
+                             doors_closed_seen_at=blind_since, doors_closing_seen_at=None,
+                             doors_change_since=None)
+            self.graph.update_node(node, **sight)
+            seen = self.graph.node(node)
         state = "open" if view else "closed"
         before, before_at = seen.get("doors_seen"), seen.get("doors_seen_at")
         if before == state:
@@ -383,11 +384,20 @@ class ElevatorAction(ActionComponent):
     def shortest_ride(self) -> float:
         """Seconds the doors stay shut on the shortest ride: closing, one floor, opening
         (the elevator node's timing; 8 s when it has none)."""
+        timing = self.cab_timing()
+        if timing is None:
+            return 8.0
+        per_floor, cycle = timing
+        return per_floor + 2.0 * cycle
+
+    def cab_timing(self) -> tuple[float, float] | None:
+        """(seconds per floor, seconds per door cycle) from the elevator node (what the robot
+        knows of the building), or None when it has no timing."""
         node = self.graph.node(self.elevator_symbol())
         per_floor, cycle = node.get("travel_time_per_floor"), node.get("door_cycle_time")
         if per_floor is None or cycle is None:
-            return 8.0
-        return float(per_floor) + 2.0 * float(cycle)
+            return None
+        return float(per_floor), float(cycle)
 
     def doors_closed(self) -> bool:
         """The doors are closed, as :meth:`watch_doors` settled it and the laser sees now
@@ -433,9 +443,10 @@ class ElevatorAction(ActionComponent):
         """
         node = self.graph.node(self.elevator_symbol())
         known = node.get("floor_known")
-        per_floor, cycle = node.get("travel_time_per_floor"), node.get("door_cycle_time")
-        if known is None or per_floor is None or cycle is None:
+        timing = self.cab_timing()
+        if known is None or timing is None:
             return None
+        per_floor, cycle = timing
         openings = int(node.get("door_openings") or 0)
         first = int(known[0])
         rides = {int(r[0]): r[1] for r in node.get("rides") or []}
@@ -443,7 +454,7 @@ class ElevatorAction(ActionComponent):
             rides = {openings: node.get("last_ride_s")}  # one ride noted the old way
         if openings <= first:
             return None
-        floors_travelled = [floors_in_ride(rides.get(j), float(per_floor), float(cycle))
+        floors_travelled = [floors_in_ride(rides.get(j), per_floor, cycle)
                             for j in range(first + 1, openings + 1)]
         if any(n is None for n in floors_travelled):
             return None
