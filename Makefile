@@ -2,7 +2,12 @@
 PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
-PIP := $(PY) -m pip --disable-pip-version-check -q
+# --no-compile, then COMPILE: pip byte-compiles every file it installs one at a time (40 of the
+# base install's 67 s here); compileall does it on every core and skips the packages' own test
+# suites, which a cogarch run never imports (10 s).
+PIP := $(PY) -m pip --disable-pip-version-check -q --no-compile
+COMPILE = $(PY) -m compileall -q -j 0 -x '/tests?/|/testing/' cogarch \
+	$$($(PY) -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
 OUT ?= out
 # Extra pytest arguments, e.g. make test PYTEST_ARGS="-x --durations=10".
 PYTEST_ARGS ?=
@@ -15,6 +20,7 @@ $(PY):
 # The base install (no torch): enough for the simulator, planner and missions.
 $(VENV)/.installed-base: pyproject.toml | $(PY)
 	$(PIP) install -e .
+	$(COMPILE)
 	touch $@
 
 # Everything the tests need. torch==2.13.0 is the CPU build on this machine; installing it
@@ -24,6 +30,7 @@ $(VENV)/.installed-dev: pyproject.toml examples/custom_skill/pyproject.toml | $(
 	$(PIP) install torch==2.13.0
 	$(PIP) install -e '.[dev,vision,dist,ros,planners]'
 	$(PIP) install --no-deps -e examples/custom_skill
+	$(COMPILE)
 	touch $(VENV)/.installed-base $@
 
 install: $(VENV)/.installed-base

@@ -162,46 +162,75 @@ def animate_run(out: str | Path, world_map: MapImage, robot_xy: np.ndarray, time
 
 
 # ------------------------------------------------------------------------------ one world run
-def nearest_approach(world: Any, floor: int | None = None) -> dict[str, dict[str, Any]]:
+@dataclass(frozen=True)
+class _Tracks:
+    """A world's history as arrays, read once per picture (a run has thousands of steps)."""
+
+    t: np.ndarray  # (N,)
+    robot: np.ndarray  # (N, 2)
+    robot_floor: np.ndarray  # (N,), NaN where the robot's record has no floor
+    people: np.ndarray  # (N, P, 3): x, y, floor
+
+    @classmethod
+    def of(cls, world: Any) -> _Tracks:
+        history = world.history
+        n, p = len(history), len(world.people)
+        people = np.array([[(q.x, q.y, q.floor) for q in s.people[:p]] for s in history],
+                          dtype=float).reshape(n, p, 3)
+        return cls(np.array([s.t for s in history], dtype=float),
+                   np.array([s.robot[:2] for s in history], dtype=float).reshape(n, 2),
+                   np.array([s.robot[5] if len(s.robot) > 5 else np.nan for s in history],
+                            dtype=float), people)
+
+
+def nearest_approach(world: Any, floor: int | None = None,
+                     tracks: _Tracks | None = None) -> dict[str, dict[str, Any]]:
     """Per person, where they were when the robot's centre came nearest to theirs (the
     ``d_min`` of docs/metrics.md, centre to centre, over the samples both were on ``floor``
-    or on the same floor): ``{"t", "x", "y", "mood", "d"}``."""
-    history = world.history
+    or on the same floor): ``{"t", "x", "y", "mood", "d"}``. The first such sample wins a tie."""
+    tracks = tracks or _Tracks.of(world)
     out: dict[str, dict[str, Any]] = {}
     for i, person in enumerate(world.people):
-        best: dict[str, Any] | None = None
-        for snap in history:
-            state = snap.people[i]
-            robot_floor = snap.robot[5] if len(snap.robot) > 5 else state.floor
-            if state.floor != robot_floor or (floor is not None and state.floor != floor):
-                continue
-            d = float(np.hypot(state.x - snap.robot[0], state.y - snap.robot[1]))
-            if best is None or d < best["d"]:
-                best = {"t": float(snap.t), "x": float(state.x), "y": float(state.y),
-                        "mood": state.mood, "d": d}
-        if best is not None:
-            out[person.id] = best
+        x, y, on = tracks.people[:, i, 0], tracks.people[:, i, 1], tracks.people[:, i, 2]
+        together = (on == tracks.robot_floor) | np.isnan(tracks.robot_floor)
+        if floor is not None:
+            together &= on == floor
+        if not together.any():
+            continue
+        d = np.where(together, np.hypot(x - tracks.robot[:, 0], y - tracks.robot[:, 1]),
+                     np.inf)
+        k = int(np.argmin(d))
+        out[person.id] = {"t": float(tracks.t[k]), "x": float(x[k]), "y": float(y[k]),
+                          "mood": world.history[k].people[i].mood, "d": float(d[k])}
     return out
 
 
-def world_marks(world: Any, floor: int | None = None) -> list[PersonMark]:
+def world_marks(world: Any, floor: int | None = None,
+                tracks: _Tracks | None = None) -> list[PersonMark]:
     """Each person drawn where they were when the robot came nearest (with that moment's
     mood), and their trail on ``floor`` (all floors when None)."""
-    nearest = nearest_approach(world, floor)
+    tracks = tracks or _Tracks.of(world)
+    nearest = nearest_approach(world, floor, tracks)
     marks = []
     for i, person in enumerate(world.people):
-        xy = np.array([(s.people[i].x, s.people[i].y) for s in world.history
-                       if floor is None or s.people[i].floor == floor]).reshape(-1, 2)
+        xy = tracks.people[:, i, :2]
+        if floor is not None:
+            xy = xy[tracks.people[:, i, 2] == floor]
         if len(xy) == 0:
             continue
         moved = len(xy) > 1 and float(np.ptp(xy, axis=0).max()) > 0.2
         at = nearest.get(person.id)
         if at is None:  # never on the robot's floor: where they were last
-            final = [s.people[i] for s in world.history][-1]
+            final = world.history[-1].people[i]
             at = {"x": final.x, "y": final.y, "mood": final.mood}
         marks.append(PersonMark(person.id, at["x"], at["y"], at["mood"],
                                 xy if moved else None))
     return marks
+
+
+#: draw_world_run's margins in inches (fixed: matplotlib's tight layout measured every label
+#: once more, a third of the picture's time; the panels are maps of one aspect anyway).
+_RUN_MARGINS = {"left": 0.62, "right": 0.15, "bottom": 0.5, "top": 0.62, "between": 0.7}
 
 
 def draw_world_run(world: Any, out: str | Path, title: str) -> Path:
@@ -211,33 +240,38 @@ def draw_world_run(world: Any, out: str | Path, title: str) -> Path:
     metrics' d_min, centre to centre)."""
     plt = _pyplot()
     history = world.history
+    tracks = _Tracks.of(world)
     floors = sorted({s.robot[5] for s in history}) if history else [0]
-    fig, axes = plt.subplots(1, len(floors), figsize=(6.5 * len(floors), 5.2), dpi=110,
-                             squeeze=False)
+    width, height = 6.5 * len(floors), 5.2
+    fig, axes = plt.subplots(1, len(floors), figsize=(width, height), dpi=110, squeeze=False)
+    m = _RUN_MARGINS
+    panel = (width - m["left"] - m["right"] - m["between"] * (len(floors) - 1)) / len(floors)
+    fig.subplots_adjust(left=m["left"] / width, right=1 - m["right"] / width,
+                        bottom=m["bottom"] / height, top=1 - m["top"] / height,
+                        wspace=m["between"] / panel)
     image = MapImage.of(world.floor_plan)
     names = list(world.waypoints)
     waypoints = [(x, y) for x, y, _ in world.waypoints.values()]
     for ax, floor in zip(axes[0], floors):
-        marks = world_marks(world, floor)
+        marks = world_marks(world, floor, tracks)
         draw_scene(ax, image, [], waypoints, names)
-        nearest = nearest_approach(world, floor)
+        nearest = nearest_approach(world, floor, tracks)
         for mark in marks:
             _draw_person(ax, mark, nearest.get(mark.id))
-        xy = np.array([(s.robot[0], s.robot[1]) if s.robot[5] == floor else (np.nan, np.nan)
-                       for s in history]).reshape(-1, 2)
+        on_floor = tracks.robot_floor == floor
+        xy = np.where(on_floor[:, None], tracks.robot, np.nan)
         ax.plot(xy[:, 0], xy[:, 1], color="#1f77b4", lw=1.8, label="robot")
         for mark in marks:
             at = nearest.get(mark.id)
             if at is not None:  # where the robot was at its nearest to this person
-                k = int(np.argmin([abs(s.t - at["t"]) for s in history]))
-                ax.plot([history[k].robot[0], at["x"]], [history[k].robot[1], at["y"]],
+                k = int(np.argmin(np.abs(tracks.t - at["t"])))
+                ax.plot([tracks.robot[k, 0], at["x"]], [tracks.robot[k, 1], at["y"]],
                         color="#555555", lw=0.7, ls=":")
         if len(floors) > 1:
             ax.set_title(f"floor {floor}", fontsize=10)
         ax.legend(loc="upper right", fontsize=7)
     fig.suptitle(title + "\n(zones: where each person was when the robot came nearest)",
                  fontsize=10)
-    fig.tight_layout()
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out)
