@@ -2,10 +2,10 @@
 PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
-# --no-compile, then COMPILE: pip byte-compiles every file it installs one at a time (40 of the
+# install --no-compile, then COMPILE: pip byte-compiles every file it installs one at a time (40 of the
 # base install's 67 s here); compileall does it on every core and skips the packages' own test
 # suites, which a cogarch run never imports (10 s).
-PIP := $(PY) -m pip --disable-pip-version-check -q --no-compile
+PIP := $(PY) -m pip --disable-pip-version-check -q
 COMPILE = $(PY) -m compileall -q -j 0 -x '/tests?/|/testing/' cogarch \
 	$$($(PY) -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
 OUT ?= out
@@ -19,7 +19,7 @@ $(PY):
 
 # The base install (no torch): enough for the simulator, planner and missions.
 $(VENV)/.installed-base: pyproject.toml | $(PY)
-	$(PIP) install -e .
+	$(PIP) install --no-compile -e .
 	$(COMPILE)
 	touch $@
 
@@ -27,9 +27,9 @@ $(VENV)/.installed-base: pyproject.toml | $(PY)
 # first keeps pip from pulling a multi-GB CUDA build for the `vision` extra. `ros` carries the
 # bag formats and the Foxglove server, `planners` the engines the portfolio picks from.
 $(VENV)/.installed-dev: pyproject.toml examples/custom_skill/pyproject.toml | $(PY)
-	$(PIP) install torch==2.13.0
-	$(PIP) install -e '.[dev,vision,dist,ros,planners]'
-	$(PIP) install --no-deps -e examples/custom_skill
+	$(PIP) install --no-compile torch==2.13.0
+	$(PIP) install --no-compile -e '.[dev,vision,dist,ros,planners]'
+	$(PIP) install --no-compile --no-deps -e examples/custom_skill
 	$(COMPILE)
 	touch $(VENV)/.installed-base $@
 
