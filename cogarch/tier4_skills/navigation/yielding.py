@@ -247,20 +247,32 @@ class WalkerYield:
         self._yielding = None
 
     # ------------------------------------------------------------------ prediction
-    def robot_track(self, pose: tuple[float, float, float], path: np.ndarray,
-                    speed: float, times: np.ndarray | None = None, delay: float = 0.0,
-                    stop_after: float = math.inf) -> np.ndarray:
-        """(len(times), 2): the robot going on along ``path`` at ``speed`` from ``pose``
-        (``times``: :attr:`times` by default), starting after ``delay`` s (to turn to the
-        path) and standing from ``stop_after`` s of driving on."""
-        times = self.times if times is None else times
+    @staticmethod
+    def way_ahead(pose: tuple[float, float, float], path: np.ndarray) -> tuple[np.ndarray,
+                                                                               np.ndarray]:
+        """(points, distance along them) of the robot's way on: from ``pose`` to the path's
+        point nearest it and along the path from there (the start alone for no path).
+        :meth:`robot_track` walks it; one cycle's tracks share it."""
         path = np.asarray(path, dtype=np.float64).reshape(-1, 2)
         start = np.array([[pose[0], pose[1]]])
         if len(path) == 0:
-            return np.repeat(start, len(times), axis=0)
+            return start, np.zeros(1)
         nearest = int(np.argmin(np.hypot(path[:, 0] - pose[0], path[:, 1] - pose[1])))
         points = np.concatenate([start, path[nearest:]])
-        along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
+        return points, np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
+
+    def robot_track(self, pose: tuple[float, float, float], path: np.ndarray,
+                    speed: float, times: np.ndarray | None = None, delay: float = 0.0,
+                    stop_after: float = math.inf,
+                    way: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """(len(times), 2): the robot going on along ``path`` at ``speed`` from ``pose``
+        (``times``: :attr:`times` by default), starting after ``delay`` s (to turn to the
+        path) and standing from ``stop_after`` s of driving on. ``way``: :meth:`way_ahead`
+        of ``pose`` and ``path``, when the caller has it already."""
+        times = self.times if times is None else times
+        points, along = self.way_ahead(pose, path) if way is None else way
+        if len(points) == 1:
+            return np.repeat(points, len(times), axis=0)
         driving = np.clip(times - delay, 0.0, stop_after)
         s = np.minimum(speed * driving, along[-1])
         return np.stack([np.interp(s, along, points[:, 0]), np.interp(s, along, points[:, 1])],
@@ -432,7 +444,8 @@ class WalkerYield:
         return (shortest, 0.5 * (shortest + max(beat.waits)), max(beat.waits))
 
     def _beat_check(self, beat: Beat, pose: tuple[float, float, float], path: np.ndarray,
-                    speed: float, now: float, delay: float) -> tuple[str, float]:
+                    speed: float, now: float, delay: float,
+                    way: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[str, float]:
         """What going on means for one beat: ("clear", inf), ("along", t) (the robot's way
         runs along the beat: waiting does not help, the planners pass the walker),
         ("approach", t) (going on a second more still leaves a safe place to stand),
@@ -448,23 +461,24 @@ class WalkerYield:
             inside = (gap < reach).any(axis=0)
             return int(np.argmax(inside)) if inside.any() else -1
 
-        hits = [first_hit(self.robot_track(pose, path, f * speed, self.beat_times, delay))
-                for f in (1.0, _SLOW_FACTOR)]
+        way = self.way_ahead(pose, path) if way is None else way
+        going = self.robot_track(pose, path, speed, self.beat_times, delay, way=way)
+        hits = [first_hit(going), first_hit(self.robot_track(pose, path, _SLOW_FACTOR * speed,
+                                                             self.beat_times, delay, way=way))]
         hits = [h for h in hits if h >= 0]
         if not hits:
             return "clear", math.inf
         hit = min(hits)
         ttc = float(self.beat_times[hit])
-        going = self.robot_track(pose, path, speed, self.beat_times, delay)
         a, b = going[max(hit - 10, 0)], going[min(hit + 10, len(going) - 1)]
         heading = math.hypot(b[0] - a[0], b[1] - a[1])
         if heading > 1e-6 and abs((b[0] - a[0]) * beat.ux + (b[1] - a[1]) * beat.uy) \
                 > _ALONG_COS * heading:
             return "along", ttc
         if first_hit(self.robot_track(pose, path, speed, self.beat_times, delay,
-                                      stop_after=_LOOKAHEAD)) < 0:
+                                      stop_after=_LOOKAHEAD, way=way)) < 0:
             return "approach", ttc
-        if first_hit(self.robot_track(pose, path, 0.0, self.beat_times)) < 0:
+        if first_hit(self.robot_track(pose, path, 0.0, self.beat_times, way=way)) < 0:
             return "stand", ttc
         return "go", ttc
 
@@ -489,6 +503,7 @@ class WalkerYield:
         if now is not None:
             self.observe(walkers if people is None else people, now)
             delay = self._turn_delay(pose, path, turn_rate)
+            way = self.way_ahead(pose, path)  # every beat's tracks walk the same way
             for beat in self.beats:
                 if beat.hi - beat.lo < _MIN_BEAT or not beat.confirmed:
                     continue  # not walked far yet (or tracker noise round a standing person)
@@ -496,7 +511,7 @@ class WalkerYield:
                 if record is not None and record.seconds >= self.max_wait:
                     record.capped = True  # then only the swept-zone rule below, as for anyone
                     continue
-                verdict, ttc = self._beat_check(beat, pose, path, speed, now, delay)
+                verdict, ttc = self._beat_check(beat, pose, path, speed, now, delay, way)
                 if verdict == "along":
                     continue  # the swept-zone rule below, as for any walker
                 if verdict != "clear":
@@ -506,7 +521,7 @@ class WalkerYield:
                     now_at = beat.point(beat.predict(np.array([now - beat.seen]), (0.0,)))
                     worst = Conflict(beat.id, beat.radius, ttc, 0.0,
                                      (float(now_at[0, 0, 0]), float(now_at[0, 0, 1])))
-        going = self.robot_track(pose, path, speed)
+        going = self.robot_track(pose, path, speed, way=way if now is not None else None)
         for walker in walkers:
             if walker.id in by_beat or math.hypot(walker.vx, walker.vy) < self.min_speed:
                 continue
