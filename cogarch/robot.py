@@ -33,7 +33,14 @@ class LaserScan:
     frame: str = "base_link"
 
     def angles(self) -> np.ndarray:
-        return self.angle_min + self.angle_increment * np.arange(len(self.ranges))
+        """The beams' angles (read-only: worked out once per scan, which several skills and
+        actions read each cycle)."""
+        cached = self.__dict__.get("_angles")
+        if cached is None:
+            cached = self.angle_min + self.angle_increment * np.arange(len(self.ranges))
+            cached.flags.writeable = False
+            object.__setattr__(self, "_angles", cached)  # a cache, not a field of the scan
+        return cached
 
 
 @dataclass(frozen=True)

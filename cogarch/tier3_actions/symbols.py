@@ -6,6 +6,8 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import numpy as np
+
 from cogarch.errors import CogarchError, ConfigError, closest
 from cogarch.knowledge_graph.graph import GraphError
 
@@ -83,6 +85,12 @@ def robot_pose(graph: Any, base_frame: str = "base_link", map_frame: str = "map"
 
 def distance(a: tuple[float, ...], b: tuple[float, ...]) -> float:
     return math.hypot(a[0] - b[0], a[1] - b[1])
+
+
+def wrapped(angles: np.ndarray) -> np.ndarray:
+    """Angles (rad) brought into [-pi, pi), element-wise (a scan's beams: the modulo is ~20x
+    cheaper than the angle of a complex exponential)."""
+    return (angles + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def heading_error(robot: tuple[float, float, float], point: tuple[float, ...]) -> float:

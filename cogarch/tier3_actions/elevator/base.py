@@ -12,7 +12,7 @@ from cogarch.knowledge_graph.graph import GraphError
 from cogarch.tier3_actions.base import ActionComponent
 from cogarch.tier3_actions.elevator.geometry import ElevatorGeometry, Point
 from cogarch.tier3_actions.facing import stop
-from cogarch.tier3_actions.symbols import heading_error, robot_pose
+from cogarch.tier3_actions.symbols import heading_error, robot_pose, wrapped
 from cogarch.tier4_skills.dialogue.understanding import Reading, understand
 
 
@@ -260,8 +260,7 @@ class ElevatorAction(ActionComponent):
         bearing = math.atan2(point[1] - y, point[0] - x) - yaw
         half_angle = math.atan2(half_width, d)
         angles = scan.angles()
-        rel = np.angle(np.exp(1j * (angles - bearing)))
-        keep = np.abs(rel) <= half_angle
+        keep = np.abs(wrapped(angles - bearing)) <= half_angle
         return angles[keep] + yaw, np.asarray(scan.ranges)[keep]
 
     def door_view(self) -> bool | None:

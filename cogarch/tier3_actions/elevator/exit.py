@@ -10,7 +10,7 @@ import numpy as np
 from cogarch.tier3_actions.elevator.base import DoorwayBlock, ElevatorAction
 from cogarch.tier3_actions.elevator.geometry import Point
 from cogarch.tier3_actions.facing import stop, turn_towards
-from cogarch.tier3_actions.symbols import pose_in_map
+from cogarch.tier3_actions.symbols import pose_in_map, wrapped
 
 
 class ExitElevatorAction(ElevatorAction):
@@ -226,7 +226,7 @@ class ExitElevatorAction(ElevatorAction):
         if beams is None:
             return False
         radius, angles, ranges = beams
-        behind = np.abs(np.angle(np.exp(1j * (angles - math.pi)))) <= 0.9
+        behind = np.abs(wrapped(angles - math.pi)) <= 0.9
         return bool(np.any(behind & np.isfinite(ranges) & (ranges < radius + clearance)))
 
     def on_timeout(self) -> None:
