@@ -463,7 +463,7 @@ def _large_floor_rows(name: str, costmap: Costmap2D, pairs: int, repeats: int) -
     grid = np.ascontiguousarray(costmap.grid)
     free = grid < INSCRIBED_INFLATED_OBSTACLE
     res = costmap.resolution
-    worst_ms, worst_ratio, worst_length, zigzags = 0.0, 0.0, -math.inf, 0
+    worst_ms, worst_ratio, worst_length, zigzags, worst_first = 0.0, 0.0, -math.inf, 0, 0.0
     notes = []
     for start, goal in _far_pairs(grid, pairs, seed=2):
         start_xy = costmap.map_to_world(start[1], start[0])
@@ -482,6 +482,14 @@ def _large_floor_rows(name: str, costmap: Costmap2D, pairs: int, repeats: int) -
             figures.append((_median_ms(samples), result, length, points, _median_ms(walls)))
         (ms, result, length, points, wall_ms), (exact_ms, exact_result, exact_length, _,
                                                 exact_wall_ms) = figures
+        # A robot replans on one static map, so the planner keeps its padded grids and search
+        # arrays from one plan to the next (the times above); a new planner's first plan on a
+        # map builds and allocates them.
+        first = GlobalPlanner(smooth_path=True)
+        cpu = time.process_time()
+        first.plan(costmap, start_xy, goal_xy)
+        first_ms = (time.process_time() - cpu) * 1000.0
+        worst_first = max(worst_first, first_ms)
         theta_cells, theta_expanded = _lazy_theta(free, start[0] * grid.shape[1] + start[1],
                                                   goal[0] * grid.shape[1] + goal[1])
         theta = theta_cells * res
@@ -491,7 +499,8 @@ def _large_floor_rows(name: str, costmap: Costmap2D, pairs: int, repeats: int) -
         worst_length = max(worst_length, over)
         zigzags += _zigzags(points)
         vertices = len(_vertices(points))
-        notes.append(f"{start}->{goal}: {ms:.0f} ms ({wall_ms:.0f} wall), "
+        notes.append(f"{start}->{goal}: {ms:.0f} ms ({wall_ms:.0f} wall, first plan on the map "
+                     f"{first_ms:.0f}), "
                      f"{result.expanded} cells ({result.search}), {length:.2f} m "
                      f"({over:+.2f} %, {vertices} vertices), "
                      f"cost {(result.cost / exact_result.cost - 1) * 100:+.2f} % | exact A* "
@@ -504,7 +513,10 @@ def _large_floor_rows(name: str, costmap: Costmap2D, pairs: int, repeats: int) -
         {"benchmark": f"global plan across {name}, slowest of {pairs} far pairs",
          "measured": worst_ms, "unit": "ms CPU", "target": "<= 20 ms (NavFn A*) and <= exact",
          "passed": worst_ms <= 20.0 and worst_ratio <= 1.0,
-         "reference": f"worst time / exact A*'s in the same run: {worst_ratio:.2f}; "
+         "reference": f"worst time / exact A*'s in the same run: {worst_ratio:.2f}; a new "
+                      f"planner's first plan on the map (its padded grids built, its search "
+                      f"arrays allocated): worst "
+                      f"{worst_first:.0f} ms; "
                       f"load {os.getloadavg()[0]:.1f}; per pair (planner | exact A* | lazy "
                       f"Theta*): {per_pair}"},
         {"benchmark": f"global path length over lazy Theta*, {name}", "measured": worst_length,

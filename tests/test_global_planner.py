@@ -287,6 +287,29 @@ def test_uniform_cost_grids_are_jump_point_searched_at_the_exact_dijkstra_cost()
     assert searched > 60
 
 
+def test_replanning_follows_a_costmap_changed_in_place() -> None:
+    # The padded grids of jump point search are kept for the next plan on the same grid; a
+    # costmap changed in place (a wall drawn, a door closed, a cost added) must not reuse them.
+    costmap = Costmap2D(60, 40, 0.05)
+    planner = GlobalPlanner()
+    start, goal = (0.1, 1.0), (2.9, 1.0)
+    open_floor = planner.plan(costmap, start, goal)
+    assert open_floor.ok and open_floor.search == "jump point"
+    assert planner.plan(costmap, start, goal).cost == open_floor.cost  # the kept grids
+    costmap.grid[0:35, 30] = LETHAL_OBSTACLE  # a wall across, a gap at the top
+    walled = planner.plan(costmap, start, goal)
+    assert walled.ok and walled.search == "jump point"
+    assert walled.cost > open_floor.cost
+    assert (costmap.grid[walled.search_cells[:, 0], walled.search_cells[:, 1]] == 0).all()
+    assert walled.cost == pytest.approx(GlobalPlanner(jump_points=False).plan(
+        costmap, start, goal).cost)
+    costmap.grid[35:, 30] = LETHAL_OBSTACLE  # the gap closed too
+    assert not planner.plan(costmap, start, goal).ok
+    costmap.grid[:, 30] = 0
+    costmap.grid[5, 5] = 1  # one dearer cell: no longer uniform, so the exact search
+    assert planner.plan(costmap, start, goal).search == "exact"
+
+
 def test_a_costmap_with_costs_is_not_jump_point_searched() -> None:
     costmap = Costmap2D(40, 40, 0.05)
     costmap.grid[10, 10] = 1  # one cell dearer than the others

@@ -412,6 +412,11 @@ class GlobalPlanner:
         self._heap_keys = np.empty(1 << 14)
         self._heap_items = np.empty(1 << 14, dtype=np.int64)
         self._blocks: dict[tuple[int, int, int], tuple[np.ndarray, np.ndarray]] = {}
+        #: The last uniform-cost grid jump point search ran on and its padded grids: a robot
+        #: replans on the same static map again and again, and building them is a pass over
+        #: every cell (~8 ms on 1.7 M cells) where comparing is a cheaper one.
+        self._free_cache: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float] | None \
+            = None
 
     def _search(self, costs: np.ndarray, start: int, goal: int, neutral: float,
                 factor: float, corridor: np.ndarray | None = None, block: int = 1,
@@ -474,6 +479,20 @@ class GlobalPlanner:
         """The navfn-style cost of crossing one cell of costmap value ``cost``."""
         return self.neutral_cost + self.cost_factor * cost
 
+    def _free_grids(self, grid: np.ndarray, lut: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, float]:
+        """:func:`free_grids` of a C-contiguous ``grid``, from the cache when the grid and the
+        cost table are the last uniform ones (compared cell by cell: costmaps change in
+        place)."""
+        cached = self._free_cache
+        if cached is not None and cached[0].shape == grid.shape \
+                and np.array_equal(cached[1], lut) and np.array_equal(cached[0], grid):
+            return cached[2], cached[3], cached[4]
+        free, free_t, uniform = free_grids(grid.ravel(), grid.shape[0], grid.shape[1], lut)
+        if uniform > 0:
+            self._free_cache = (grid.copy(), lut.copy(), free, free_t, uniform)
+        return free, free_t, uniform
+
     def plan(self, costmap: Costmap2D, start: tuple[float, float], goal: tuple[float, float],
              tolerance: float | None = None) -> PlanResult:
         """Plan from ``start`` to ``goal`` (map-frame metres).
@@ -511,8 +530,8 @@ class GlobalPlanner:
         expanded = 0
         search = "exact"
         lut = self._lut()
-        free, free_t, uniform = free_grids(grid.ravel(), grid.shape[0], grid.shape[1], lut) \
-            if self.jump_points else (None, None, -1.0)
+        free, free_t, uniform = self._free_grids(grid, lut) if self.jump_points \
+            else (None, None, -1.0)
         if uniform > 0 and lut[grid.flat[start_index]] == uniform:
             # Every enterable cell costs the same (a static layer alone): jump point search
             # finds a path of the optimal cost expanding only where it may turn.
