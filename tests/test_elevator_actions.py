@@ -33,6 +33,7 @@ from cogarch.tier3_actions.elevator import (
 )
 from cogarch.tier3_actions.elevator.geometry import ElevatorGeometry
 from cogarch.tier4_skills.dialogue.skill import DialogueSkill
+from cogarch.tier4_skills.dialogue.understanding import understand
 from cogarch.tier4_skills.people.skill import PeopleDetectorSkill
 
 PROBLEM = Path(__file__).resolve().parents[1] / "examples" / "elevator_challenge" / "problem.pddl"
@@ -167,6 +168,24 @@ def test_ask_floor_unsure_answer_gets_a_confirming_question() -> None:
     action = AskFloorAction(answer_timeout=3.0)
     run(runtime, action, ("tiago", "main_elevator", "floor_2"))
     assert "Did you say the second floor?" in robot_said(runtime)
+
+
+def test_ask_floor_a_yes_to_the_question_back_counts_whoever_it_is_attributed_to() -> None:
+    # The same voice's yes may come attributed to their track (the tracker has them now)
+    # where their unsure answer came from their voice alone: the yes still confirms the
+    # floor asked back about (less helpful world, seed 47, where it was lost).
+    runtime, world, kb = scene([])
+    in_cab(world)
+    runtime.graph.add_node("person_12", "person")
+    action = AskFloorAction(answer_timeout=3.0, timeout=30.0)
+    runtime.add(action)
+    action.dispatch(("tiago", "main_elevator", "floor_2"))
+    runtime.activate(action.name, "test-executive")
+    runtime.run(duration=0.5)
+    action.listen("waiting_right", understand("I think it's three."), voice="waiting_right")
+    assert "Did you say the third floor?" in robot_said(runtime)
+    action.listen("person_12", understand("Yes, that's right."), voice="waiting_right")
+    assert action.belief.votes == {"waiting_right": (3, 0.9)}
 
 
 def test_ask_floor_no_answer_gives_up_with_its_reason() -> None:

@@ -67,3 +67,19 @@ def test_the_ride_clock_alone_decides_when_nobody_answers() -> None:
     unsure = FloorBelief(target=2)
     unsure.ride({2, 0}, from_boarding=False)  # up or down from 1: says nothing
     assert unsure.decision(nobody_else=True) == "wait"
+
+
+def test_not_your_floor_after_naming_another_floor_keeps_that_floor() -> None:
+    # Asked again, someone who said "ground floor" says "not yours yet": that agrees with
+    # what they said, it must not take the floor away (the next stop's ride clock counts
+    # from it; less helpful world, seed 47).
+    belief = FloorBelief(target=2)
+    belief.hear("a", 0, 0.9)
+    belief.hear("a", None, 0.8)
+    assert belief.votes["a"] == (0, 0.9)
+    assert belief.decision(nobody_else=True) == "other" and belief.support()[2] == 0
+    # Saying the robot's floor and then "not yours" is a change of mind: the last word.
+    changed = FloorBelief(target=2)
+    changed.hear("a", 2, 0.9)
+    changed.hear("a", None, 0.8)
+    assert changed.votes["a"] == (None, 0.8)

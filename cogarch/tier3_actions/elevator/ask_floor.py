@@ -69,7 +69,7 @@ class AskFloorAction(ElevatorAction):
         self._asked: list[str] = []            # speakers who answered or were asked
         self._asked_points: list[Point] = []   # where they stood
         self._riders = [(float(p[0]), float(p[1])) for p in node.get("riders_seen") or []]
-        self._confirming: dict[str, int] = {}  # speaker -> floor asked back about
+        self._confirming: dict[str, int] = {}  # voice (or speaker) -> floor asked back about
         self._nobody_else_since: float | None = None
         self._asked_since_vote = 0
         self._votes_seen = 0
@@ -102,19 +102,21 @@ class AskFloorAction(ElevatorAction):
         source = voice or speaker
         self._heard_from(speaker)
         addressable = speaker if self._is_person(speaker) else None
+        # Questions back are kept by voice too: the same person's yes may come attributed
+        # to another node (their track, once the tracker has them) than their answer did.
         if reading.floor is not None:
-            asked_back = self._confirming.pop(speaker, None)
+            asked_back = self._confirming.pop(source, None)
             if reading.confident or asked_back is not None:
                 # Confident, or the second word of someone asked back: saying the same
                 # floor again confirms it.
                 confidence = 0.9 if asked_back == reading.floor else reading.confidence
                 self.belief.hear(source, reading.floor, max(confidence, reading.confidence))
             else:
-                self._confirming[speaker] = reading.floor
+                self._confirming[source] = reading.floor
                 self.ask(f"Did you say {floor_words(reading.floor)}?", addressable)
             return
-        if speaker in self._confirming:
-            floor = self._confirming.pop(speaker)
+        if source in self._confirming:
+            floor = self._confirming.pop(source)
             if reading.intent == "agree":
                 self.belief.hear(source, floor, 0.9)
             return  # a no without a floor: they did not mean it; ask someone else

@@ -49,8 +49,18 @@ class FloorBelief:
     votes: dict[str, tuple[int | None, float]] = field(default_factory=dict)
 
     def hear(self, source: str, floor: int | None, confidence: float) -> None:
-        """One source's latest word: ``floor`` named (None: "not your floor")."""
+        """One source's latest word: ``floor`` named (None: "not your floor").
+
+        A "not your floor" from a source that named another floor before agrees with what
+        it said and keeps that floor (asked again, someone who said "ground floor" says
+        "not yours yet"): the vaguer word must not take the floor away, which the ride
+        clock of the next stop counts from."""
         weight = confidence * (IMPLAUSIBLE if floor in self.ruled_out else 1.0)
+        before = self.votes.get(source)
+        if floor is None and before is not None and before[0] is not None \
+                and before[0] != self.target:
+            self.votes[source] = (before[0], max(before[1], weight))
+            return
         self.votes[source] = (floor, weight)
 
     def ride(self, floors: set[int], from_boarding: bool) -> None:
