@@ -2,9 +2,9 @@
 PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
-# install --no-compile, then COMPILE: pip byte-compiles every file it installs one at a time (40 of the
-# base install's 67 s here); compileall does it on every core and skips the packages' own test
-# suites, which a cogarch run never imports (10 s).
+# pip install --no-compile, then COMPILE: pip byte-compiles every file it installs one at a
+# time (40 of the base install's 67 s here); compileall does it on every core and skips the
+# packages' own test suites, which a cogarch run never imports (10 s).
 PIP := $(PY) -m pip --disable-pip-version-check -q
 COMPILE = $(PY) -m compileall -q -j 0 -x '/tests?/|/testing/' cogarch \
 	$$($(PY) -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
