@@ -171,10 +171,13 @@ def _children(pid: int) -> list[int]:
 def test_an_interrupted_plan_exits_with_one_line_and_no_engine_left(
         command: list[str], sig: int, code: int, engine_spawns: bool) -> None:
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    # Ctrl-C as in a terminal: a runner started in the background (`cmd &` in a script) has
+    # SIGINT ignored, and Python then installs no KeyboardInterrupt for the command.
     process = subprocess.Popen(
         [sys.executable, "-m", "cogarch.cli", *command,
          str(DATA / "driverlog_domain.pddl"), str(DATA / "driverlog_large.pddl")],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 120
     engines: list[int] = []
     while not engines and process.poll() is None and time.monotonic() < deadline:

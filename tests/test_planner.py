@@ -160,3 +160,16 @@ def test_fast_downward_plans_integer_action_costs_of_the_ipc_elevator(shared_dat
                         "pddl/ipc/elevator-strips/instance-1.pddl")
     result = Planner("fast-downward").plan(domain, kb)
     assert result.status == "plan" and result.validated and not result.temporal
+
+
+def test_an_engine_that_stops_on_its_own_time_limit_says_so() -> None:
+    # No timeout given, yet the engine stops (kairos's own limit, 30 s unless set): that is
+    # a result with its reason, never a crash (formatting the missing timeout was one).
+    data = Path(__file__).parent / "data" / "pddl_constructs"
+    domain = load_domain([data / "driverlog_domain.pddl"])
+    kb = KnowledgeBase(domain)
+    kb.load_problem(data / "driverlog_large.pddl")
+    result = Planner("kairos", options={"timeout": 0.05}).plan(domain, kb)
+    assert result.status == "timeout"
+    assert "stopped before it found a plan" in result.message
+    assert "no timeout was given" in result.message

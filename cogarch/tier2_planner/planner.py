@@ -226,9 +226,15 @@ class Planner:
         if result.status == NO_PLAN:
             result.message = ("no plan reaches the goals " + ", ".join(unmet)
                               + (f" ({result.message})" if result.message else ""))
-        elif result.status == TIMEOUT:
+        elif result.status == TIMEOUT and self.timeout is not None:
             result.message = (f"no plan within the timeout of {self.timeout:g} s for the "
                               f"goals {', '.join(unmet)}")
+        elif result.status == TIMEOUT:
+            # No timeout given, yet the engine stopped: its own time limit (kairos stops at
+            # 30 s by default) or it was stopped from outside.
+            result.message = (f"the engine '{engine}' stopped before it found a plan for the "
+                              f"goals {', '.join(unmet)} (no timeout was given: the engine's "
+                              f"own time limit)")
         return result
 
 
