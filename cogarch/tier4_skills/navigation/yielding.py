@@ -499,11 +499,11 @@ class WalkerYield:
         if self._yielding is not None:  # the last cycle was spent standing
             self.records[self._yielding].seconds += dt
         worst: Conflict | None = None
+        way = self.way_ahead(pose, path)  # every track of this cycle walks the same way
         by_beat: set[str] = set()
         if now is not None:
             self.observe(walkers if people is None else people, now)
             delay = self._turn_delay(pose, path, turn_rate)
-            way = self.way_ahead(pose, path)  # every beat's tracks walk the same way
             for beat in self.beats:
                 if beat.hi - beat.lo < _MIN_BEAT or not beat.confirmed:
                     continue  # not walked far yet (or tracker noise round a standing person)
@@ -521,7 +521,7 @@ class WalkerYield:
                     now_at = beat.point(beat.predict(np.array([now - beat.seen]), (0.0,)))
                     worst = Conflict(beat.id, beat.radius, ttc, 0.0,
                                      (float(now_at[0, 0, 0]), float(now_at[0, 0, 1])))
-        going = self.robot_track(pose, path, speed, way=way if now is not None else None)
+        going = self.robot_track(pose, path, speed, way=way)
         for walker in walkers:
             if walker.id in by_beat or math.hypot(walker.vx, walker.vy) < self.min_speed:
                 continue
